@@ -1,0 +1,3 @@
+"""teastar-ompl: the time-efficient A* (TEA*) grid planner in OMPL."""
+
+__version__ = "0.1.0"

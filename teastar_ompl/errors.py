@@ -1,0 +1,22 @@
+"""Errors the package raises for bad input; the CLI turns them into one line and exit code 2."""
+
+from __future__ import annotations
+
+
+class TeastarError(ValueError):
+    """Bad input: a file, map, scenario, query or setting that cannot be used.
+
+    The message is one line naming the problem (and the file, where there is one).
+    """
+
+
+class MapError(TeastarError):
+    """A map file or array that cannot be read as a grid map."""
+
+
+class ScenarioError(TeastarError):
+    """A Moving AI ``.scen`` file, or a problem file, that cannot be read."""
+
+
+class QueryError(TeastarError):
+    """A start or goal that is outside the map or on an obstacle."""
