@@ -1,0 +1,327 @@
+"""Grid A*: compiled kernel and a resumable Python driver.
+
+8-connected (diagonal cost sqrt 2, no corner cutting: a diagonal move needs both orthogonal
+neighbours free) with the octile heuristic, or 4-connected with the Manhattan one. The open list
+is a 4-ary heap with decrease-key (shallower than a binary one: fewer cache misses per pop) over flat arrays; the kernel runs in slices of a bounded
+number of expansions and keeps its state in the workspace, so a caller (an OMPL planner) can
+check its termination condition between slices.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from numba import njit
+
+from teastar_ompl.search.grid import (
+    CTL_EXPANSIONS,
+    CTL_GOAL,
+    CTL_HEAP_SIZE,
+    CTL_STAMP,
+    CTL_START,
+    CTL_STATUS,
+    SearchGrid,
+)
+from teastar_ompl.search.result import SearchResult, SearchStatus, not_found
+
+SQRT2 = math.sqrt(2.0)
+# Keys are (1 - TIE) g + h: among equal f the deeper node wins, which saves many expansions on
+# open maps. It is weighted A* with w = 1 / (1 - TIE), so lengths stay within 1e-10 of optimal.
+TIE = 1e-10
+CLOSED = np.uint8(0x10)
+NO_PARENT = np.uint8(0x0F)
+PARENT_MASK = 0x0F
+RUNNING, FOUND, NO_PATH = int(SearchStatus.RUNNING), int(SearchStatus.FOUND), int(SearchStatus.NO_PATH)
+
+# Moves: 4 orthogonal first, then 4 diagonal (column step, row step; rows grow downwards).
+DCOL = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
+DROW = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _h(c, r, gc, gr, eight, weight):
+    dx = abs(c - gc)
+    dy = abs(r - gr)
+    if eight:
+        if dx < dy:
+            return weight * (dy + (SQRT2 - 1.0) * dx)
+        return weight * (dx + (SQRT2 - 1.0) * dy)
+    return weight * (dx + dy)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _sift_up(heap_node, heap_key, heap_pos, i, node, key):
+    while i > 0:
+        p = (i - 1) >> 2
+        if heap_key[p] <= key:
+            break
+        q = heap_node[p]
+        heap_node[i] = q
+        heap_key[i] = heap_key[p]
+        heap_pos[q] = i
+        i = p
+    heap_node[i] = node
+    heap_key[i] = key
+    heap_pos[node] = i
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _pop(heap_node, heap_key, heap_pos, size):
+    """Remove the heap's top; ``size`` is the size before removal."""
+    top = heap_node[0]
+    size -= 1
+    if size > 0:
+        node = heap_node[size]
+        key = heap_key[size]
+        i = 0
+        while True:
+            first = 4 * i + 1
+            if first >= size:
+                break
+            m = first
+            mk = heap_key[first]
+            last = min(first + 4, size)
+            for k in range(first + 1, last):
+                if heap_key[k] < mk:
+                    mk = heap_key[k]
+                    m = k
+            if mk >= key:
+                break
+            q = heap_node[m]
+            heap_node[i] = q
+            heap_key[i] = mk
+            heap_pos[q] = i
+            i = m
+        heap_node[i] = node
+        heap_key[i] = key
+        heap_pos[node] = i
+    return top
+
+
+@njit(cache=True, nogil=True)
+def fill_heuristic(blocked, stride, goal, eight, weight, hfull):
+    """Write the heuristic of every free cell (the paper's conventional A* does this first)."""
+    gc = goal % stride
+    gr = goal // stride
+    for v in range(blocked.size):
+        if not blocked[v]:
+            hfull[v] = _h(v % stride, v // stride, gc, gr, eight, weight)
+
+
+@njit(cache=True, nogil=True)
+def astar_begin(stride, g, stamp, state, heap_pos, heap_node, heap_key, ctl, start, goal, eight,
+                weight, hfull):
+    """Seed the open list with ``start``; the workspace's stamp must be fresh."""
+    cur = np.uint32(ctl[CTL_STAMP])
+    stamp[start] = cur
+    g[start] = 0.0
+    state[start] = NO_PARENT
+    if hfull.size > 0:
+        h = hfull[start]
+    else:
+        h = _h(start % stride, start // stride, goal % stride, goal // stride, eight, weight)
+    heap_node[0] = start
+    heap_key[0] = h
+    heap_pos[start] = 0
+    ctl[CTL_HEAP_SIZE] = 1
+    ctl[CTL_START] = start
+    ctl[CTL_GOAL] = goal
+    ctl[CTL_STATUS] = RUNNING
+    ctl[CTL_EXPANSIONS] = 0
+
+
+@njit(cache=True, nogil=True)
+def astar_run(blocked, stride, g, stamp, state, heap_pos, heap_node, heap_key, ctl, eight, weight,
+              hfull, max_expansions):
+    """Expand up to ``max_expansions`` nodes; returns the status (also kept in ``ctl``)."""
+    if ctl[CTL_STATUS] != RUNNING:
+        return ctl[CTL_STATUS]
+    cur = np.uint32(ctl[CTL_STAMP])
+    size = ctl[CTL_HEAP_SIZE]
+    goal = ctl[CTL_GOAL]
+    gc = goal % stride
+    gr = goal // stride
+    ndirs = 8 if eight else 4
+    use_table = hfull.size > 0
+    off = DROW * stride + DCOL
+    done = 0
+    status = RUNNING
+    while done < max_expansions:
+        if size == 0:
+            status = NO_PATH
+            break
+        u = _pop(heap_node, heap_key, heap_pos, size)
+        size -= 1
+        state[u] |= CLOSED
+        if u == goal:
+            status = FOUND
+            break
+        done += 1
+        uc = u % stride
+        ur = u // stride
+        gu = g[u]
+        for d in range(ndirs):
+            v = u + off[d]
+            if blocked[v]:
+                continue
+            if d >= 4:
+                if blocked[u + DCOL[d]] or blocked[u + DROW[d] * stride]:
+                    continue
+                ng = gu + SQRT2
+            else:
+                ng = gu + 1.0
+            if stamp[v] != cur:
+                stamp[v] = cur
+                g[v] = ng
+                state[v] = d
+                if use_table:
+                    h = hfull[v]
+                else:
+                    h = _h(uc + DCOL[d], ur + DROW[d], gc, gr, eight, weight)
+                _sift_up(heap_node, heap_key, heap_pos, size, v, (1.0 - TIE) * ng + h)
+                size += 1
+            elif ng < g[v] and not (state[v] & CLOSED):
+                g[v] = ng
+                state[v] = d
+                if use_table:
+                    h = hfull[v]
+                else:
+                    h = _h(uc + DCOL[d], ur + DROW[d], gc, gr, eight, weight)
+                i = heap_pos[v]
+                _sift_up(heap_node, heap_key, heap_pos, i, v, (1.0 - TIE) * ng + h)
+    ctl[CTL_HEAP_SIZE] = size
+    ctl[CTL_EXPANSIONS] += done
+    ctl[CTL_STATUS] = status
+    return status
+
+
+@njit(cache=True, nogil=True)
+def extract_path(state, stride, start, goal):
+    """Flat indices of the path from ``start`` to ``goal``, following parent moves back."""
+    off = DROW * stride + DCOL
+    n = 1
+    v = goal
+    while v != start:
+        v -= off[state[v] & PARENT_MASK]
+        n += 1
+    out = np.empty(n, dtype=np.int64)
+    v = goal
+    for k in range(n - 1, -1, -1):
+        out[k] = v
+        if k > 0:
+            v -= off[state[v] & PARENT_MASK]
+    return out
+
+
+_NO_TABLE = np.empty(0, dtype=np.float64)
+
+
+def check_connectivity(connectivity: int) -> bool:
+    """True for 8-connected, False for 4-connected; anything else is an error."""
+    if connectivity not in (4, 8):
+        raise ValueError(f"connectivity must be 4 or 8, got {connectivity}")
+    return connectivity == 8
+
+
+class AstarSearch:
+    """A resumable A* search from ``start`` to ``goal`` (cells as (col, row)).
+
+    Args:
+        grid: the grid; its workspace serves one search at a time (starting another makes
+            this one stale).
+        connectivity: 8 (octile moves, no corner cutting) or 4.
+        weight: heuristic weight (1 = optimal; above 1 = weighted A*, faster, longer paths).
+        precompute_heuristic: compute the heuristic of every free cell before searching, as the
+            paper's conventional A* does (same path, more time).
+
+    Call `step` until it returns something other than RUNNING, then `result`.
+    """
+
+    def __init__(
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        *,
+        connectivity: int = 8,
+        weight: float = 1.0,
+        precompute_heuristic: bool = False,
+    ) -> None:
+        for name, cell in (("start", start), ("goal", goal)):
+            if not grid.is_free(*cell):
+                where = "outside the grid" if not grid.contains(*cell) else "on an obstacle"
+                raise ValueError(f"{name} cell {tuple(cell)} is {where}")
+        if not (math.isfinite(weight) and weight >= 1.0):
+            raise ValueError(f"heuristic weight must be a number >= 1, got {weight}")
+        t0 = time.perf_counter()
+        self.grid = grid
+        self.eight = check_connectivity(connectivity)
+        self.weight = float(weight)
+        self._start = grid.index(*start)
+        self._goal = grid.index(*goal)
+        self._ws = grid.workspace
+        self._ws.next_stamp(self)
+        ws = self._ws
+        self._table = _NO_TABLE
+        if precompute_heuristic:
+            self._table = np.zeros(grid.blocked.size, dtype=np.float64)
+            fill_heuristic(grid.blocked, grid.stride, self._goal, self.eight, self.weight,
+                           self._table)
+        astar_begin(grid.stride, ws.g, ws.stamp, ws.state, ws.heap_pos, ws.heap_node, ws.heap_key,
+                    ws.ctl, self._start, self._goal, self.eight, self.weight, self._table)
+        self.time_s = time.perf_counter() - t0
+
+    @property
+    def status(self) -> SearchStatus:
+        """RUNNING until the goal is reached (FOUND) or the open list runs dry (NO_PATH)."""
+        return SearchStatus(int(self._ws.ctl[CTL_STATUS]))
+
+    @property
+    def expansions(self) -> int:
+        """Nodes expanded so far."""
+        return int(self._ws.ctl[CTL_EXPANSIONS])
+
+    def step(self, max_expansions: int = 1 << 62) -> SearchStatus:
+        """Expand up to ``max_expansions`` nodes; returns the status."""
+        if self._ws.owner is not self:
+            raise RuntimeError("another search has started on this grid since this one")
+        ws, grid = self._ws, self.grid
+        t0 = time.perf_counter()
+        status = astar_run(grid.blocked, grid.stride, ws.g, ws.stamp, ws.state, ws.heap_pos,
+                           ws.heap_node, ws.heap_key, ws.ctl, self.eight, self.weight,
+                           self._table, max_expansions)
+        self.time_s += time.perf_counter() - t0
+        return SearchStatus(int(status))
+
+    def result(self) -> SearchResult:
+        """The outcome; call once `step` has returned FOUND or NO_PATH."""
+        status = self.status
+        if status == SearchStatus.RUNNING:
+            raise RuntimeError("the search has not finished; call step() until it does")
+        if status == SearchStatus.NO_PATH:
+            return not_found(self.expansions, self.time_s)
+        if self._ws.owner is not self:
+            raise RuntimeError("another search has started on this grid since this one")
+        flat = extract_path(self._ws.state, self.grid.stride, self._start, self._goal)
+        rows, cols = np.divmod(flat, self.grid.stride)
+        path = np.stack([cols - 1, rows - 1], axis=1)
+        length = float(self._ws.g[self._goal])
+        return SearchResult(True, path, length, self.expansions, self.time_s)
+
+
+def astar(
+    grid: SearchGrid,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    *,
+    connectivity: int = 8,
+    weight: float = 1.0,
+    precompute_heuristic: bool = False,
+) -> SearchResult:
+    """Plan from ``start`` to ``goal`` with A*; see `AstarSearch` for the settings."""
+    search = AstarSearch(grid, start, goal, connectivity=connectivity, weight=weight,
+                         precompute_heuristic=precompute_heuristic)
+    search.step()
+    return search.result()

@@ -1,0 +1,95 @@
+"""`SearchGrid`: an occupancy grid laid out flat for the compiled kernels, with a reusable workspace.
+
+The grid is padded by one blocked cell on every side, so neighbour and line tracing loops need
+no bounds checks: cell (col c, row r) lives at flat index ``(r + 1) * stride + (c + 1)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: ``ctl`` slots shared by the A* kernels (an int64 array keeps kernel state between slices).
+CTL_STAMP, CTL_HEAP_SIZE, CTL_START, CTL_GOAL, CTL_STATUS, CTL_EXPANSIONS = range(6)
+CTL_SIZE = 6
+
+
+class Workspace:
+    """Per-cell arrays one search uses, kept between searches so none is re-zeroed.
+
+    A cell's entries are valid only where ``stamp`` equals the current search's stamp, so a new
+    search costs nothing up front. Bytes per cell: g 8, stamp 4, state 1, heap position 4, heap
+    node 4, heap key 8 = 29, within the 32 the design allows.
+    """
+
+    __slots__ = ("ctl", "g", "heap_key", "heap_node", "heap_pos", "owner", "stamp", "state")
+
+    def __init__(self, size: int) -> None:
+        self.g = np.empty(size, dtype=np.float64)
+        self.stamp = np.zeros(size, dtype=np.uint32)
+        self.state = np.zeros(size, dtype=np.uint8)
+        self.heap_pos = np.empty(size, dtype=np.int32)
+        self.heap_node = np.empty(size, dtype=np.int32)
+        self.heap_key = np.empty(size, dtype=np.float64)
+        self.ctl = np.zeros(CTL_SIZE, dtype=np.int64)
+        self.owner: object | None = None
+
+    def next_stamp(self, owner: object) -> None:
+        """Start a new search owned by ``owner``; earlier searches on this workspace go stale."""
+        stamp = int(self.ctl[CTL_STAMP]) + 1
+        if stamp >= np.iinfo(np.uint32).max:  # wrap-around: forget every stamp once
+            self.stamp[:] = 0
+            stamp = 1
+        self.ctl[:] = 0
+        self.ctl[CTL_STAMP] = stamp
+        self.owner = owner
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held by the per-cell arrays."""
+        return sum(
+            a.nbytes
+            for a in (self.g, self.stamp, self.state, self.heap_pos, self.heap_node, self.heap_key)
+        )
+
+
+class SearchGrid:
+    """A binary grid prepared for the search kernels.
+
+    Args:
+        occupied: H x W array, true = blocked; row 0 is the top row, as in `GridMap`.
+    """
+
+    def __init__(self, occupied: np.ndarray) -> None:
+        occ = np.asarray(occupied, dtype=bool)
+        if occ.ndim != 2 or occ.size == 0:
+            raise ValueError(f"a search grid needs a non-empty 2-D array, got shape {occ.shape}")
+        self.height, self.width = (int(n) for n in occ.shape)
+        self.stride = self.width + 2
+        padded = np.ones((self.height + 2, self.stride), dtype=np.uint8)
+        padded[1:-1, 1:-1] = occ
+        self.blocked = padded.ravel()
+        self._workspace: Workspace | None = None
+
+    @property
+    def workspace(self) -> Workspace:
+        """The search arrays, allocated on first use."""
+        if self._workspace is None:
+            self._workspace = Workspace(self.blocked.size)
+        return self._workspace
+
+    def index(self, col: int, row: int) -> int:
+        """Flat index of cell (col, row)."""
+        return (row + 1) * self.stride + (col + 1)
+
+    def cell(self, index: int) -> tuple[int, int]:
+        """(col, row) of a flat index."""
+        r, c = divmod(int(index), self.stride)
+        return c - 1, r - 1
+
+    def contains(self, col: int, row: int) -> bool:
+        """Whether (col, row) is inside the grid."""
+        return 0 <= col < self.width and 0 <= row < self.height
+
+    def is_free(self, col: int, row: int) -> bool:
+        """Whether (col, row) is inside the grid and not blocked."""
+        return self.contains(col, row) and not self.blocked[self.index(col, row)]

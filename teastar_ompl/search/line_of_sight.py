@@ -1,0 +1,165 @@
+"""Line of sight on a grid by the conservative supercover rule.
+
+A segment is clear only if every cell it touches is free, corners included: a segment through a
+grid vertex touches all four cells around it. Between two neighbouring cell centres that is
+exactly the no-corner-cutting rule of the 8-connected search, so a straight segment and an A*
+move never disagree about what may be crossed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from teastar_ompl.search.grid import SearchGrid
+
+# How close two boundary crossings must be to count as one vertex crossing; conservative for
+# arbitrary points, exact (zero) for cell centres, whose crossing ratios divide exactly.
+_VERTEX_TOL = 1e-9
+_NO_RECORD = np.empty(0, dtype=np.int64)
+
+
+@njit(cache=True, nogil=True)
+def trace_centres(blocked, stride, c0, r0, c1, r1, out):
+    """Walk the cells touched by the segment between the centres of (c0, r0) and (c1, r1).
+
+    The cells entered one after another are written to ``out`` (flat indices; an empty ``out``
+    records nothing) until the first touched cell that is blocked. Returns ``(n, clear)``: how many were written and whether the
+    whole segment is clear. Integer arithmetic only, so the vertex test is exact.
+    """
+    dx = abs(c1 - c0)
+    dy = abs(r1 - r0)
+    sx = 1 if c1 > c0 else -1
+    sy = 1 if r1 > r0 else -1
+    idx = (r0 + 1) * stride + (c0 + 1)
+    record = out.size > 0
+    if blocked[idx]:
+        return 0, False
+    if record:
+        out[0] = idx
+    n = 1
+    i = 0
+    j = 0
+    while i < dx or j < dy:
+        if i < dx and j < dy:
+            # next vertical boundary at t=(2i+1)/(2dx), next horizontal at t=(2j+1)/(2dy)
+            lhs = (2 * i + 1) * dy
+            rhs = (2 * j + 1) * dx
+        elif i < dx:
+            lhs, rhs = 0, 1
+        else:
+            lhs, rhs = 1, 0
+        if lhs == rhs:  # through a vertex: both side cells are touched
+            if blocked[idx + sx] or blocked[idx + sy * stride]:
+                return n, False
+            idx += sx + sy * stride
+            i += 1
+            j += 1
+        elif lhs < rhs:
+            idx += sx
+            i += 1
+        else:
+            idx += sy * stride
+            j += 1
+        if blocked[idx]:
+            return n, False
+        if record:
+            out[n] = idx
+        n += 1
+    return n, True
+
+
+@njit(cache=True, nogil=True)
+def centres_clear(blocked, stride, c0, r0, c1, r1):
+    """Whether the segment between two cell centres is clear (no cells recorded)."""
+    return trace_centres(blocked, stride, c0, r0, c1, r1, _NO_RECORD)[1]
+
+
+@njit(cache=True, nogil=True)
+def _cell_of(v, n):
+    # points on the far edge of the map belong to its last cell
+    c = math.floor(v)
+    if c == n:
+        c = n - 1
+    return c
+
+
+@njit(cache=True, nogil=True)
+def segment_clear(blocked, stride, width, height, x0, y0, x1, y1):
+    """Whether the segment between two points is clear; coordinates in cell units.
+
+    ``x`` runs along columns and ``y`` along rows (downwards), cell (c, r) covering
+    ``[c, c+1) x [r, r+1)``. Points outside ``[0, width] x [0, height]`` are never clear.
+    """
+    if not (0.0 <= x0 <= width and 0.0 <= x1 <= width and 0.0 <= y0 <= height and 0.0 <= y1 <= height):
+        return False
+    cx = _cell_of(x0, width)
+    cy = _cell_of(y0, height)
+    ex = _cell_of(x1, width)
+    ey = _cell_of(y1, height)
+    idx = (cy + 1) * stride + (cx + 1)
+    if blocked[idx]:
+        return False
+    dx = x1 - x0
+    dy = y1 - y0
+    sx = 1 if ex > cx else -1
+    sy = 1 if ey > cy else -1
+    while cx != ex or cy != ey:
+        if cx != ex and cy != ey:
+            bx = cx + 1 if sx > 0 else cx
+            by = cy + 1 if sy > 0 else cy
+            tx = (bx - x0) / dx
+            ty = (by - y0) / dy
+            diff = tx - ty
+        elif cx != ex:
+            diff = -1.0
+        else:
+            diff = 1.0
+        if abs(diff) <= _VERTEX_TOL:
+            if blocked[idx + sx] or blocked[idx + sy * stride]:
+                return False
+            cx += sx
+            cy += sy
+            idx += sx + sy * stride
+        elif diff < 0:
+            cx += sx
+            idx += sx
+        else:
+            cy += sy
+            idx += sy * stride
+        if blocked[idx]:
+            return False
+    return True
+
+
+def line_clear(grid: SearchGrid, a: tuple[int, int], b: tuple[int, int]) -> bool:
+    """Whether the straight segment between the centres of cells ``a`` and ``b`` is clear."""
+    if not (grid.contains(*a) and grid.contains(*b)):
+        return False
+    return bool(centres_clear(grid.blocked, grid.stride, a[0], a[1], b[0], b[1]))
+
+
+def line_cells(grid: SearchGrid, a: tuple[int, int], b: tuple[int, int]) -> tuple[np.ndarray, bool]:
+    """The cells the segment from ``a``'s centre towards ``b``'s enters, up to the first
+    blocked touched cell: an (n, 2) array of (col, row), and whether the segment is clear."""
+    if not (grid.contains(*a) and grid.contains(*b)):
+        raise ValueError(f"cells {a} and {b} must lie inside the {grid.width}x{grid.height} grid")
+    out = np.empty(abs(a[0] - b[0]) + abs(a[1] - b[1]) + 1, dtype=np.int64)
+    n, clear = trace_centres(grid.blocked, grid.stride, a[0], a[1], b[0], b[1], out)
+    rows, cols = np.divmod(out[:n], grid.stride)
+    return np.stack([cols - 1, rows - 1], axis=1), bool(clear)
+
+
+def point_segment_clear(
+    grid: SearchGrid, x0: float, y0: float, x1: float, y1: float
+) -> bool:
+    """Whether the segment between two points (cell units: x = column, y = row downwards) is
+    clear; see `segment_clear`."""
+    return bool(
+        segment_clear(
+            grid.blocked, grid.stride, grid.width, grid.height,
+            float(x0), float(y0), float(x1), float(y1),
+        )
+    )
