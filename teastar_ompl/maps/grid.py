@@ -37,7 +37,8 @@ class GridMap:
             raise MapError(f"a grid map needs a non-empty 2-D array, got shape {occ.shape}")
         if not (math.isfinite(self.resolution) and self.resolution > 0):
             raise MapError(f"resolution must be a positive number, got {self.resolution}")
-        occ = np.ascontiguousarray(occ, dtype=bool)
+        # A private copy: the caller's array stays writable and cannot change the map later.
+        occ = np.array(occ, dtype=bool, order="C")
         occ.setflags(write=False)
         object.__setattr__(self, "occupied", occ)
         object.__setattr__(self, "resolution", float(self.resolution))
@@ -101,9 +102,12 @@ class GridMap:
         fy = (y - self.origin[1]) / self.resolution
         col = math.floor(fx)
         up = math.floor(fy)
-        if fx == self.width:
+        # Test the edges in world units, as contains_point does: the quotient in cells can
+        # round past the edge (with resolution 0.05, 0.3 / 0.05 is 6.000000000000001).
+        _, _, x1, y1 = self.extent
+        if col >= self.width and x <= x1:
             col = self.width - 1
-        if fy == self.height:
+        if up >= self.height and y <= y1:
             up = self.height - 1
         return col, self.height - 1 - up
 
