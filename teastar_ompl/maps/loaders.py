@@ -4,7 +4,8 @@ Use :func:`load_map` (or ``GridMap.load``); it picks the loader by the file's ex
 (case-insensitive). Every failure is a one-line :class:`~teastar_ompl.errors.MapError` that
 starts with the file's path.
 
-Options by kind:
+Every kind takes ``cell_size`` (world units): coarsen to planning cells of that size, a cell
+being blocked if any of its pixels is. Options by kind:
 
 * images (``.png .pgm .jpg .jpeg .bmp .tif .tiff``): ``threshold=127`` (a number, or
   ``"otsu"``), ``negate=False``, ``resolution=1.0``, ``origin=(0, 0)``. Dark is obstacle:
@@ -35,6 +36,7 @@ import yaml
 
 from teastar_ompl.errors import MapError
 from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.maps.transforms import coarsen
 
 IMAGE_EXTENSIONS = (".png", ".pgm", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
 YAML_EXTENSIONS = (".yaml", ".yml")
@@ -57,8 +59,11 @@ def load_map(path: str | os.PathLike[str], **options: Any) -> GridMap:
         MapError: one line naming the file and the problem.
     """
     path = Path(path)
+    cell_size = options.pop("cell_size", None)
     try:
-        return _dispatch(path, options)
+        grid = _dispatch(path, options)
+        # A planning cell of several pixels (any blocked pixel blocks the cell).
+        return grid if cell_size is None else coarsen(grid, _positive(cell_size, "cell_size"))
     except MapError as exc:
         raise MapError(_one_line(f"{path}: {exc}")) from None
 
@@ -205,7 +210,8 @@ def _read_gray(path: Path) -> np.ndarray:
 
 # -- ROS map_server YAML ------------------------------------------------------------------------
 def _load_yaml(path: Path) -> GridMap:
-    """A ROS map_server map. ``image``, ``resolution`` and ``origin`` are required;
+    """A ROS map_server map. ``image``, ``resolution`` and ``origin`` are required; an optional
+    ``cell_size`` key (ours, not map_server's) coarsens the map to cells of that size;
     ``free_thresh`` (0.196), ``occupied_thresh`` (0.65), ``negate`` (0) and ``mode``
     (``trinary``; ``scale`` is read the same; ``raw`` is refused) default as shown.
 
@@ -253,7 +259,11 @@ def _load_yaml(path: Path) -> GridMap:
         raise MapError(f"image {image}: {exc}") from None
     value = gray.astype(np.float64)
     p = value / 255.0 if negate else (255.0 - value) / 255.0
-    return GridMap(~(p < free), resolution, (x0, y0), path.stem)
+    grid = GridMap(~(p < free), resolution, (x0, y0), path.stem)
+    # ``cell_size`` is our extension: plan on cells of that many world units.
+    if doc.get("cell_size") is not None:
+        grid = coarsen(grid, _positive(doc["cell_size"], "cell_size"))
+    return grid
 
 
 # -- Moving AI .map -----------------------------------------------------------------------------

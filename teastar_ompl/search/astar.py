@@ -33,7 +33,11 @@ TIE = 1e-10
 CLOSED = np.uint8(0x10)
 NO_PARENT = np.uint8(0x0F)
 PARENT_MASK = 0x0F
-RUNNING, FOUND, NO_PATH = int(SearchStatus.RUNNING), int(SearchStatus.FOUND), int(SearchStatus.NO_PATH)
+RUNNING, FOUND, NO_PATH = (
+    int(SearchStatus.RUNNING),
+    int(SearchStatus.FOUND),
+    int(SearchStatus.NO_PATH),
+)
 
 # Moves: 4 orthogonal first, then 4 diagonal (column step, row step; rows grow downwards).
 DCOL = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
@@ -111,8 +115,9 @@ def fill_heuristic(blocked, stride, goal, eight, weight, hfull):
 
 
 @njit(cache=True, nogil=True)
-def astar_begin(stride, g, stamp, state, heap_pos, heap_node, heap_key, ctl, start, goal, eight,
-                weight, hfull):
+def astar_begin(
+    stride, g, stamp, state, heap_pos, heap_node, heap_key, ctl, start, goal, eight, weight, hfull
+):
     """Seed the open list with ``start``; the workspace's stamp must be fresh."""
     cur = np.uint32(ctl[CTL_STAMP])
     stamp[start] = cur
@@ -133,8 +138,21 @@ def astar_begin(stride, g, stamp, state, heap_pos, heap_node, heap_key, ctl, sta
 
 
 @njit(cache=True, nogil=True)
-def astar_run(blocked, stride, g, stamp, state, heap_pos, heap_node, heap_key, ctl, eight, weight,
-              hfull, max_expansions):
+def astar_run(
+    blocked,
+    stride,
+    g,
+    stamp,
+    state,
+    heap_pos,
+    heap_node,
+    heap_key,
+    ctl,
+    eight,
+    weight,
+    hfull,
+    max_expansions,
+):
     """Expand up to ``max_expansions`` nodes; returns the status (also kept in ``ctl``)."""
     if ctl[CTL_STATUS] != RUNNING:
         return ctl[CTL_STATUS]
@@ -267,10 +285,24 @@ class AstarSearch:
         self._table = _NO_TABLE
         if precompute_heuristic:
             self._table = np.zeros(grid.blocked.size, dtype=np.float64)
-            fill_heuristic(grid.blocked, grid.stride, self._goal, self.eight, self.weight,
-                           self._table)
-        astar_begin(grid.stride, ws.g, ws.stamp, ws.state, ws.heap_pos, ws.heap_node, ws.heap_key,
-                    ws.ctl, self._start, self._goal, self.eight, self.weight, self._table)
+            fill_heuristic(
+                grid.blocked, grid.stride, self._goal, self.eight, self.weight, self._table
+            )
+        astar_begin(
+            grid.stride,
+            ws.g,
+            ws.stamp,
+            ws.state,
+            ws.heap_pos,
+            ws.heap_node,
+            ws.heap_key,
+            ws.ctl,
+            self._start,
+            self._goal,
+            self.eight,
+            self.weight,
+            self._table,
+        )
         self.time_s = time.perf_counter() - t0
 
     @property
@@ -289,9 +321,21 @@ class AstarSearch:
             raise RuntimeError("another search has started on this grid since this one")
         ws, grid = self._ws, self.grid
         t0 = time.perf_counter()
-        status = astar_run(grid.blocked, grid.stride, ws.g, ws.stamp, ws.state, ws.heap_pos,
-                           ws.heap_node, ws.heap_key, ws.ctl, self.eight, self.weight,
-                           self._table, max_expansions)
+        status = astar_run(
+            grid.blocked,
+            grid.stride,
+            ws.g,
+            ws.stamp,
+            ws.state,
+            ws.heap_pos,
+            ws.heap_node,
+            ws.heap_key,
+            ws.ctl,
+            self.eight,
+            self.weight,
+            self._table,
+            max_expansions,
+        )
         self.time_s += time.perf_counter() - t0
         return SearchStatus(int(status))
 
@@ -321,7 +365,13 @@ def astar(
     precompute_heuristic: bool = False,
 ) -> SearchResult:
     """Plan from ``start`` to ``goal`` with A*; see `AstarSearch` for the settings."""
-    search = AstarSearch(grid, start, goal, connectivity=connectivity, weight=weight,
-                         precompute_heuristic=precompute_heuristic)
+    search = AstarSearch(
+        grid,
+        start,
+        goal,
+        connectivity=connectivity,
+        weight=weight,
+        precompute_heuristic=precompute_heuristic,
+    )
     search.step()
     return search.result()

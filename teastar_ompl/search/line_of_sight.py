@@ -18,7 +18,6 @@ from teastar_ompl.search.grid import SearchGrid
 # How close two boundary crossings must be to count as one vertex crossing; conservative for
 # arbitrary points, exact (zero) for cell centres, whose crossing ratios divide exactly.
 _VERTEX_TOL = 1e-9
-_NO_RECORD = np.empty(0, dtype=np.int64)
 
 
 @njit(cache=True, nogil=True)
@@ -74,7 +73,7 @@ def trace_centres(blocked, stride, c0, r0, c1, r1, out):
 @njit(cache=True, nogil=True)
 def centres_clear(blocked, stride, c0, r0, c1, r1):
     """Whether the segment between two cell centres is clear (no cells recorded)."""
-    return trace_centres(blocked, stride, c0, r0, c1, r1, _NO_RECORD)[1]
+    return trace_centres(blocked, stride, c0, r0, c1, r1, np.empty(0, dtype=np.int64))[1]
 
 
 @njit(cache=True, nogil=True)
@@ -93,7 +92,9 @@ def segment_clear(blocked, stride, width, height, x0, y0, x1, y1):
     ``x`` runs along columns and ``y`` along rows (downwards), cell (c, r) covering
     ``[c, c+1) x [r, r+1)``. Points outside ``[0, width] x [0, height]`` are never clear.
     """
-    if not (0.0 <= x0 <= width and 0.0 <= x1 <= width and 0.0 <= y0 <= height and 0.0 <= y1 <= height):
+    if not (
+        0.0 <= x0 <= width and 0.0 <= x1 <= width and 0.0 <= y0 <= height and 0.0 <= y1 <= height
+    ):
         return False
     cx = _cell_of(x0, width)
     cy = _cell_of(y0, height)
@@ -152,14 +153,18 @@ def line_cells(grid: SearchGrid, a: tuple[int, int], b: tuple[int, int]) -> tupl
     return np.stack([cols - 1, rows - 1], axis=1), bool(clear)
 
 
-def point_segment_clear(
-    grid: SearchGrid, x0: float, y0: float, x1: float, y1: float
-) -> bool:
+def point_segment_clear(grid: SearchGrid, x0: float, y0: float, x1: float, y1: float) -> bool:
     """Whether the segment between two points (cell units: x = column, y = row downwards) is
     clear; see `segment_clear`."""
     return bool(
         segment_clear(
-            grid.blocked, grid.stride, grid.width, grid.height,
-            float(x0), float(y0), float(x1), float(y1),
+            grid.blocked,
+            grid.stride,
+            grid.width,
+            grid.height,
+            float(x0),
+            float(y0),
+            float(x1),
+            float(y1),
         )
     )

@@ -1,0 +1,245 @@
+"""The ``teastar`` command.
+
+Bad input is one line on stderr and exit code 2; "no path" is an answer (exit code 1).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from teastar_ompl.errors import TeastarError
+
+EXIT_OK, EXIT_NO_PATH, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse whose errors are one line (no usage block) with exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _point(text: str) -> tuple[float, float]:
+    parts = text.split(",")
+    try:
+        x, y = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y (two numbers), got {text!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise argparse.ArgumentTypeError(f"expected finite X,Y, got {text!r}")
+    return x, y
+
+
+def write_atomically(path: str | Path, write: Callable[[Path], Any]) -> Path:
+    """Call ``write(tmp)`` on a temporary file beside ``path``, then rename it over ``path``,
+    so a failure never leaves a half-written file where a good one was."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _kernel_settings(args: argparse.Namespace) -> dict[str, Any]:
+    settings: dict[str, Any] = {"connectivity": args.connectivity, "weight": args.weight}
+    if args.planner == "teastar":
+        settings["proximity"] = args.proximity
+    return settings
+
+
+# -- teastar plan ---------------------------------------------------------------------------------
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from teastar_ompl.maps import GridMap
+    from teastar_ompl.planning import plan, query_cell
+    from teastar_ompl.search import warm_up
+
+    grid_map = GridMap.load(args.map, **({"cell_size": args.cell_size} if args.cell_size else {}))
+    query_cell(grid_map, args.start, "start")
+    query_cell(grid_map, args.goal, "goal")
+    warm_up()
+    result = plan(grid_map, args.start, args.goal, args.planner, **_kernel_settings(args))
+    record: dict[str, Any] = {
+        "planner": args.planner,
+        "map": str(args.map),
+        "start": list(args.start),
+        "goal": list(args.goal),
+        "solved": result.solved,
+        "time_s": result.time_s,
+        "path_length": result.length if result.solved else None,
+        "expansions": result.result.expansions,
+        "path": result.path.tolist(),
+    }
+    if args.planner == "teastar":
+        r = result.result
+        record.update(
+            mode=r.mode,
+            switch=list(result.switch) if result.switch else None,
+            straight_length=r.straight_length * grid_map.resolution,
+            phase_times=r.phase_times,
+        )
+    if args.plot:
+        from teastar_ompl.plotting import label_text, plot_paths
+
+        text = label_text(result.time_s, result.length) if result.solved else "no path"
+        write_atomically(
+            args.plot,
+            lambda tmp: plot_paths(
+                grid_map,
+                [result.path],
+                tmp,
+                labels=[args.planner],
+                texts=[text],
+                switches=[result.switch],
+                title=f"{grid_map.name}: {args.planner}",
+            ),
+        )
+    if args.json:
+        print(json.dumps(record))
+    else:
+        print(f"planner     {args.planner}")
+        print(
+            f"map         {args.map} ({grid_map.width} x {grid_map.height} cells, "
+            f"resolution {grid_map.resolution:g})"
+        )
+        if not result.solved:
+            print("no path")
+        else:
+            print(f"time        {result.time_s:.6f} s")
+            print(f"path length {result.length:.4f}")
+            print(f"expansions  {result.result.expansions}")
+            if record.get("switch"):
+                sx, sy = record["switch"]
+                print(
+                    f"switch S    ({sx:g}, {sy:g}) after a straight segment of "
+                    f"{record['straight_length']:.4f}"
+                )
+        if args.plot:
+            print(f"plot        {args.plot}")
+    return EXIT_OK if result.solved else EXIT_NO_PATH
+
+
+# -- teastar scen ---------------------------------------------------------------------------------
+def _cmd_scen(args: argparse.Namespace) -> int:
+    from teastar_ompl.maps import GridMap
+    from teastar_ompl.maps.scenarios import check_scenarios, find_scenario_map, read_scenarios
+    from teastar_ompl.scenario_runs import run_scenarios, write_paths
+    from teastar_ompl.search import warm_up
+
+    scenarios = read_scenarios(args.scen)
+    map_path = Path(args.map) if args.map else find_scenario_map(args.scen, scenarios)
+    grid_map = GridMap.load(map_path)
+    check_scenarios(scenarios, grid_map, args.scen)
+    warm_up()
+    summary, runs = run_scenarios(grid_map, scenarios, args.planner, **_kernel_settings(args))
+    summary = {"planner": args.planner, "scen": str(args.scen), "map": str(map_path), **summary}
+    if args.paths:
+        write_atomically(args.paths, lambda tmp: write_paths(tmp, runs))
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        for key in (
+            "planner",
+            "scen",
+            "map",
+            "scenarios",
+            "solved",
+            "optimal",
+            "mismatches",
+            "shorter",
+            "longer",
+            "search_time_s",
+            "expansions",
+            "ns_per_expansion",
+        ):
+            value = summary[key]
+            print(f"{key:17} {value:.6g}" if isinstance(value, float) else f"{key:17} {value}")
+    return EXIT_OK if summary["solved"] == summary["scenarios"] else EXIT_NO_PATH
+
+
+# -- parser ---------------------------------------------------------------------------------------
+def _add_kernel_options(p: argparse.ArgumentParser) -> None:
+    from teastar_ompl.search.teastar import DEFAULT_PROXIMITY
+
+    p.add_argument(
+        "--planner",
+        choices=("astar", "teastar"),
+        default="teastar",
+        help="search algorithm (default: teastar)",
+    )
+    p.add_argument(
+        "--connectivity",
+        type=int,
+        choices=(4, 8),
+        default=8,
+        help="grid moves: 8 (diagonals, no corner cutting) or 4 (default: 8)",
+    )
+    p.add_argument(
+        "--weight", type=float, default=1.0, help="heuristic weight, >= 1 (default: 1, optimal A*)"
+    )
+    p.add_argument(
+        "--proximity",
+        type=float,
+        default=DEFAULT_PROXIMITY,
+        help="TEA*: plain A* below this start-goal distance, in cells "
+        f"(default: {DEFAULT_PROXIMITY:g})",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``teastar`` argument parser."""
+    parser = _Parser(prog="teastar", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("plan", help="plan one query on a map")
+    p.add_argument("map", type=Path, help="map file: image, ROS YAML, Moving AI .map, WKT/GeoJSON")
+    p.add_argument("--start", type=_point, required=True, help="X,Y in world units")
+    p.add_argument("--goal", type=_point, required=True, help="X,Y in world units")
+    p.add_argument("--cell-size", type=float, help="plan on cells of this size (world units)")
+    p.add_argument("--plot", type=Path, help="draw the map and path to this PNG")
+    _add_kernel_options(p)
+    p.set_defaults(run=_cmd_plan)
+
+    p = sub.add_parser("scen", help="solve every scenario of a Moving AI .scen file")
+    p.add_argument("scen", type=Path, help="Moving AI .scen file")
+    p.add_argument("--map", type=Path, help="the .map (default: found beside the .scen)")
+    p.add_argument("--paths", type=Path, help="write one JSON line per scenario here")
+    _add_kernel_options(p)
+    p.set_defaults(run=_cmd_scen)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``teastar`` command; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except TeastarError as exc:
+        print(f"teastar {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:  # e.g. an output folder we may not write
+        name = exc.filename or ""
+        print(f"teastar {args.command}: error: {name}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f"teastar {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

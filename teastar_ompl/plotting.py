@@ -1,0 +1,114 @@
+"""Pictures of maps and paths, labelled as the paper's figures are (processing time, length)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only: no display on robots' build machines or CI
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from teastar_ompl.maps.grid import GridMap
+
+
+def draw_map(ax: plt.Axes, grid_map: GridMap) -> None:
+    """Draw the map in world coordinates: obstacles black, free space white."""
+    x0, y0, x1, y1 = grid_map.extent
+    ax.imshow(
+        ~grid_map.occupied,
+        cmap="gray",
+        vmin=0,
+        vmax=1,
+        extent=(x0, x1, y0, y1),
+        origin="upper",
+        interpolation="nearest",
+    )
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+
+
+def draw_path(
+    ax: plt.Axes,
+    path: np.ndarray,
+    *,
+    label: str | None = None,
+    color: str = "tab:red",
+    switch: tuple[float, float] | None = None,
+    text: str | None = None,
+) -> None:
+    """Draw a world-coordinate path with its start (o), goal (*), switching point S and a text
+    label next to the goal."""
+    path = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(path) == 0:
+        return
+    ax.plot(path[:, 0], path[:, 1], "-", color=color, lw=1.6, label=label)
+    ax.plot(*path[0], "o", color=color, ms=5)
+    ax.plot(*path[-1], "*", color=color, ms=9)
+    if switch is not None:
+        ax.plot(*switch, "s", mfc="none", mec=color, ms=7)
+        ax.annotate("S", switch, textcoords="offset points", xytext=(4, 4), color=color, fontsize=8)
+    if text:
+        ax.annotate(
+            text,
+            path[-1],
+            textcoords="offset points",
+            xytext=(6, -10),
+            fontsize=7,
+            color=color,
+            bbox={"boxstyle": "round", "fc": "white", "alpha": 0.8},
+        )
+
+
+def label_text(time_s: float, length: float) -> str:
+    """The label the paper writes beside each path."""
+    return f"Processing time = {time_s:.3e} s\nPath length = {length:.4f}"
+
+
+def save_figure(fig: plt.Figure, out: str | Path) -> Path:
+    """Write ``fig`` to ``out`` (folders made as needed) and close it."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return out
+
+
+def plot_paths(
+    grid_map: GridMap,
+    paths: Sequence[np.ndarray],
+    out: str | Path,
+    *,
+    labels: Sequence[str | None] | None = None,
+    texts: Sequence[str | None] | None = None,
+    switches: Sequence[tuple[float, float] | None] | None = None,
+    title: str | None = None,
+) -> Path:
+    """One picture of ``grid_map`` with each path over it, saved to ``out``."""
+    n = len(paths)
+    labels = labels or [None] * n
+    texts = texts or [None] * n
+    switches = switches or [None] * n
+    fig, ax = plt.subplots(figsize=(6, 6))
+    draw_map(ax, grid_map)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, path in enumerate(paths):
+        draw_path(
+            ax,
+            path,
+            label=labels[i],
+            color=colors[(i + 3) % len(colors)],
+            switch=switches[i],
+            text=texts[i],
+        )
+    if any(labels):
+        ax.legend(loc="lower right", fontsize=7)
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    return save_figure(fig, out)

@@ -1,0 +1,161 @@
+"""The time-efficient A* (TEA*) of the paper, phase by phase.
+
+1. Proximity check: source and goal closer than ``proximity`` cells -> plain A*.
+2. Slope and pixel projection: walk the cells along the source-goal line (supercover rule).
+3. Collision: the line reaches the goal (a straight path), or it strikes an obstacle; then the
+   switching point S is the last cell on the line whose segment from the source is still clear.
+4. Switching: A* from S to the goal. Path = straight segment source-S + the A* path.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from teastar_ompl.search.astar import AstarSearch
+from teastar_ompl.search.grid import SearchGrid
+from teastar_ompl.search.line_of_sight import centres_clear, trace_centres
+from teastar_ompl.search.result import SearchStatus, TeastarResult
+
+#: Default proximity threshold in cells. The paper names the check but no number; ten cells
+#: (a tenth of its 100 x 100 arena) sends none of its six cases to plain A*.
+DEFAULT_PROXIMITY = 10.0
+
+
+class TeastarSearch:
+    """A resumable TEA* search from ``start`` to ``goal`` (cells as (col, row)).
+
+    Args:
+        grid: the grid (its workspace serves one search at a time).
+        proximity: below this start-goal distance (cells), plan with plain A*.
+        connectivity, weight, precompute_heuristic: settings of the A* parts (`AstarSearch`).
+
+    The projection and collision phases run in the constructor (they are one line walk);
+    `step` drives the A* part in slices, as `AstarSearch.step` does.
+    """
+
+    def __init__(
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        *,
+        proximity: float = DEFAULT_PROXIMITY,
+        connectivity: int = 8,
+        weight: float = 1.0,
+        precompute_heuristic: bool = False,
+    ) -> None:
+        if not (proximity >= 0 and math.isfinite(proximity)):
+            raise ValueError(f"proximity threshold must be a number >= 0, got {proximity}")
+        start, goal = (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1]))
+        for name, cell in (("start", start), ("goal", goal)):
+            if not grid.is_free(*cell):
+                where = "outside the grid" if not grid.contains(*cell) else "on an obstacle"
+                raise ValueError(f"{name} cell {cell} is {where}")
+        self.grid, self.start, self.goal = grid, start, goal
+        self.phase_times = {"proximity": 0.0, "projection": 0.0, "collision": 0.0, "astar": 0.0}
+        self.switch: tuple[int, int] | None = None
+        self.mode = "astar"
+        self._astar: AstarSearch | None = None
+        settings = {
+            "connectivity": connectivity,
+            "weight": weight,
+            "precompute_heuristic": precompute_heuristic,
+        }
+
+        t0 = time.perf_counter()
+        near = math.dist(start, goal) < proximity
+        t1 = time.perf_counter()
+        self.phase_times["proximity"] = t1 - t0
+        if near:
+            self._astar = AstarSearch(grid, start, goal, **settings)
+            self.phase_times["astar"] = time.perf_counter() - t1
+            return
+
+        cells = np.empty(abs(goal[0] - start[0]) + abs(goal[1] - start[1]) + 1, dtype=np.int64)
+        n, clear = trace_centres(grid.blocked, grid.stride, *start, *goal, cells)
+        t2 = time.perf_counter()
+        self.phase_times["projection"] = t2 - t1
+        if clear:
+            self.mode, self.switch = "straight", goal
+            return
+
+        # The cells before the obstacle are free, but the segment from the source to a cell's
+        # centre is not the source-goal line itself: walk back to the last one it clears.
+        s = grid.index(*start)
+        for k in range(n - 1, -1, -1):
+            c, r = grid.cell(cells[k])
+            if k == 0 or centres_clear(grid.blocked, grid.stride, *start, c, r):
+                s = int(cells[k])
+                break
+        self.mode, self.switch = "switched", grid.cell(s)
+        t3 = time.perf_counter()
+        self.phase_times["collision"] = t3 - t2
+        self._astar = AstarSearch(grid, self.switch, goal, **settings)
+        self.phase_times["astar"] = time.perf_counter() - t3
+
+    @property
+    def status(self) -> SearchStatus:
+        """RUNNING while the A* part runs, then FOUND or NO_PATH."""
+        return SearchStatus.FOUND if self._astar is None else self._astar.status
+
+    @property
+    def expansions(self) -> int:
+        """Nodes expanded by the A* part so far."""
+        return 0 if self._astar is None else self._astar.expansions
+
+    def step(self, max_expansions: int = 1 << 62) -> SearchStatus:
+        """Run up to ``max_expansions`` expansions of the A* part; returns the status."""
+        if self._astar is None:
+            return SearchStatus.FOUND
+        t0 = time.perf_counter()
+        status = self._astar.step(max_expansions)
+        self.phase_times["astar"] += time.perf_counter() - t0
+        return status
+
+    def result(self) -> TeastarResult:
+        """The outcome, once `step` has returned FOUND or NO_PATH."""
+        straight = 0.0 if self.switch is None else math.dist(self.start, self.switch)
+        record = {
+            "mode": self.mode,
+            "switch": self.switch,
+            "straight_length": straight,
+            "phase_times": dict(self.phase_times),
+        }
+        total = sum(self.phase_times.values())
+        if self._astar is None:
+            path = np.array([self.start, self.goal], dtype=np.int64)
+            return TeastarResult(True, path, straight, 0, total, **record)
+        part = self._astar.result()
+        if not part.found:
+            return TeastarResult(False, part.path, math.inf, part.expansions, total, **record)
+        path = part.path
+        if self.mode == "switched" and self.switch != self.start:
+            path = np.concatenate([np.array([self.start], dtype=np.int64), path])
+        return TeastarResult(True, path, straight + part.length, part.expansions, total, **record)
+
+
+def teastar(
+    grid: SearchGrid,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    *,
+    proximity: float = DEFAULT_PROXIMITY,
+    connectivity: int = 8,
+    weight: float = 1.0,
+    precompute_heuristic: bool = False,
+) -> TeastarResult:
+    """Plan from ``start`` to ``goal`` with TEA*; see `TeastarSearch` for the settings."""
+    search = TeastarSearch(
+        grid,
+        start,
+        goal,
+        proximity=proximity,
+        connectivity=connectivity,
+        weight=weight,
+        precompute_heuristic=precompute_heuristic,
+    )
+    search.step()
+    return search.result()
