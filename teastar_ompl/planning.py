@@ -26,7 +26,8 @@ def query_cell(grid_map: GridMap, xy: tuple[float, float], name: str = "start") 
     if not (math.isfinite(x) and math.isfinite(y)) or not grid_map.contains_point(x, y):
         x0, y0, x1, y1 = grid_map.extent
         raise QueryError(
-            f"{name} ({x:g}, {y:g}) is outside the map (x in [{x0:g}, {x1:g}], y in [{y0:g}, {y1:g}])"
+            f"{name} ({x:g}, {y:g}) is outside the map "
+            f"(x in [{x0:g}, {x1:g}], y in [{y0:g}, {y1:g}])"
         )
     cell = grid_map.world_to_cell(x, y)
     if not grid_map.is_free(*cell):

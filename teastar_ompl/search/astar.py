@@ -2,9 +2,10 @@
 
 8-connected (diagonal cost sqrt 2, no corner cutting: a diagonal move needs both orthogonal
 neighbours free) with the octile heuristic, or 4-connected with the Manhattan one. The open list
-is a 4-ary heap with decrease-key (shallower than a binary one: fewer cache misses per pop) over flat arrays; the kernel runs in slices of a bounded
-number of expansions and keeps its state in the workspace, so a caller (an OMPL planner) can
-check its termination condition between slices.
+is a 4-ary heap with decrease-key over flat arrays (shallower than a binary heap: fewer cache
+misses a pop). The kernel runs in slices of a bounded number of expansions and keeps its state
+in the workspace, so a caller (an OMPL planner) can check its termination condition between
+slices.
 """
 
 from __future__ import annotations
@@ -190,25 +191,18 @@ def astar_run(
                 ng = gu + SQRT2
             else:
                 ng = gu + 1.0
-            if stamp[v] != cur:
+            if stamp[v] != cur:  # first seen in this search: a new heap entry
                 stamp[v] = cur
-                g[v] = ng
-                state[v] = d
-                if use_table:
-                    h = hfull[v]
-                else:
-                    h = _h(uc + DCOL[d], ur + DROW[d], gc, gr, eight, weight)
-                _sift_up(heap_node, heap_key, heap_pos, size, v, (1.0 - TIE) * ng + h)
+                i = size
                 size += 1
-            elif ng < g[v] and not (state[v] & CLOSED):
-                g[v] = ng
-                state[v] = d
-                if use_table:
-                    h = hfull[v]
-                else:
-                    h = _h(uc + DCOL[d], ur + DROW[d], gc, gr, eight, weight)
+            elif ng < g[v] and not (state[v] & CLOSED):  # a shorter way to an open node
                 i = heap_pos[v]
-                _sift_up(heap_node, heap_key, heap_pos, i, v, (1.0 - TIE) * ng + h)
+            else:
+                continue
+            g[v] = ng
+            state[v] = d
+            h = hfull[v] if use_table else _h(uc + DCOL[d], ur + DROW[d], gc, gr, eight, weight)
+            _sift_up(heap_node, heap_key, heap_pos, i, v, (1.0 - TIE) * ng + h)
     ctl[CTL_HEAP_SIZE] = size
     ctl[CTL_EXPANSIONS] += done
     ctl[CTL_STATUS] = status

@@ -1,4 +1,4 @@
-"""`SearchGrid`: an occupancy grid laid out flat for the compiled kernels, with a reusable workspace.
+"""`SearchGrid`: an occupancy grid laid flat for the compiled kernels, with a reusable workspace.
 
 The grid is padded by one blocked cell on every side, so neighbour and line tracing loops need
 no bounds checks: cell (col c, row r) lives at flat index ``(r + 1) * stride + (c + 1)``.

@@ -25,8 +25,9 @@ def trace_centres(blocked, stride, c0, r0, c1, r1, out):
     """Walk the cells touched by the segment between the centres of (c0, r0) and (c1, r1).
 
     The cells entered one after another are written to ``out`` (flat indices; an empty ``out``
-    records nothing) until the first touched cell that is blocked. Returns ``(n, clear)``: how many were written and whether the
-    whole segment is clear. Integer arithmetic only, so the vertex test is exact.
+    records nothing) until the first touched cell that is blocked. Returns ``(n, clear)``: how
+    many were written and whether the whole segment is clear. Integer arithmetic only, so the
+    vertex test is exact.
     """
     dx = abs(c1 - c0)
     dy = abs(r1 - r0)
