@@ -1,0 +1,283 @@
+"""Search kernels: A* against the Moving AI optimum and an independent Dijkstra; TEA*'s phases;
+supercover line of sight against an exact geometric oracle (shapely)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from teastar_ompl.maps import GridMap
+from teastar_ompl.maps.scenarios import read_scenarios
+from teastar_ompl.search import (
+    AstarSearch,
+    SearchGrid,
+    SearchStatus,
+    TeastarSearch,
+    astar,
+    line_cells,
+    line_clear,
+    point_segment_clear,
+    teastar,
+)
+from teastar_ompl.search.result import polyline_length, turning_points
+
+DATA = Path(__file__).parent / "data" / "movingai"
+
+
+# -- oracles ------------------------------------------------------------------------------------
+def dijkstra_lengths(occ: np.ndarray, source: tuple[int, int], eight: bool = True) -> np.ndarray:
+    """Shortest lengths from ``source`` to every cell, by scipy's Dijkstra on the explicit
+    move graph (8-connected without corner cutting, or 4-connected)."""
+    h, w = occ.shape
+    free = ~occ
+    moves = [(1, 0, 1.0), (0, 1, 1.0), (-1, 0, 1.0), (0, -1, 1.0)]
+    if eight:
+        moves += [(dc, dr, math.sqrt(2)) for dc in (-1, 1) for dr in (-1, 1)]
+    rows, cols, costs = [], [], []
+    for r in range(h):
+        for c in range(w):
+            if not free[r, c]:
+                continue
+            for dc, dr, cost in moves:
+                c2, r2 = c + dc, r + dr
+                if not (0 <= c2 < w and 0 <= r2 < h) or not free[r2, c2]:
+                    continue
+                if dc and dr and not (free[r, c2] and free[r2, c]):
+                    continue
+                rows.append(r * w + c)
+                cols.append(r2 * w + c2)
+                costs.append(cost)
+    graph = coo_matrix((costs, (rows, cols)), shape=(h * w, h * w)).tocsr()
+    return dijkstra(graph, indices=source[1] * w + source[0]).reshape(h, w)
+
+
+def segment_touches_only_free(occ: np.ndarray, a, b) -> bool:
+    """Exact supercover oracle: the closed segment between cell centres meets no closed
+    blocked cell square (shared corners count as touching)."""
+    line = shapely.LineString([(a[0] + 0.5, a[1] + 0.5), (b[0] + 0.5, b[1] + 0.5)])
+    rows, cols = np.nonzero(occ)
+    boxes = shapely.box(cols, rows, cols + 1, rows + 1)
+    return not bool(np.any(shapely.intersects(boxes, line)))
+
+
+def path_clear(occ: np.ndarray, path: np.ndarray) -> bool:
+    """Every segment of a polyline of cells passes the exact supercover oracle."""
+    return all(segment_touches_only_free(occ, a, b) for a, b in itertools.pairwise(path))
+
+
+grids = st.integers(4, 14).flatmap(
+    lambda n: st.tuples(
+        st.lists(st.booleans(), min_size=n * n, max_size=n * n).map(
+            lambda bits, n=n: np.array(bits, dtype=bool).reshape(n, n)
+        ),
+        st.floats(0.0, 0.45),
+        st.randoms(use_true_random=False),
+    )
+)
+
+
+def random_grid(data) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]] | None:
+    """A grid with obstacle density about p and two distinct free cells, or None."""
+    bits, p, rnd = data
+    n = bits.shape[0]
+    occ = np.array([[rnd.random() < p for _ in range(n)] for _ in range(n)])
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return None
+    i, j = rnd.sample(range(len(free)), 2)
+    (r0, c0), (r1, c1) = free[i], free[j]
+    return occ, (int(c0), int(r0)), (int(c1), int(r1))
+
+
+# -- A* -----------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["arena2.map", "random512-10-0.map"])
+def test_astar_is_optimal_on_every_scenario(name: str) -> None:
+    grid = SearchGrid(GridMap.load(DATA / name).occupied)
+    scenarios = read_scenarios(DATA / f"{name}.scen")
+    wrong = []
+    for s in scenarios:
+        r = astar(grid, s.start, s.goal)
+        if not (r.found and math.isclose(r.length, s.optimal_length, rel_tol=1e-5)):
+            wrong.append((s.start, s.goal, r.length, s.optimal_length))
+    assert not wrong, wrong[:5]
+    assert len(scenarios) in (910, 1780)
+
+
+@settings(max_examples=150, deadline=None)
+@given(grids, st.sampled_from([4, 8]))
+def test_astar_equals_dijkstra(data, connectivity: int) -> None:
+    case = random_grid(data)
+    if case is None:
+        return
+    occ, start, goal = case
+    truth = dijkstra_lengths(occ, start, eight=connectivity == 8)[goal[1], goal[0]]
+    r = astar(SearchGrid(occ), start, goal, connectivity=connectivity)
+    assert r.found == math.isfinite(truth)
+    if r.found:
+        assert r.length == pytest.approx(truth, rel=1e-9)
+        # the path is a chain of legal moves adding up to its length
+        steps = np.diff(r.path, axis=0)
+        assert np.all(np.abs(steps).max(axis=1) == 1)
+        if connectivity == 4:
+            assert np.all(np.abs(steps).sum(axis=1) == 1)
+        assert polyline_length(r.path) == pytest.approx(r.length)
+        assert path_clear(occ, r.path)
+        assert tuple(r.path[0]) == start and tuple(r.path[-1]) == goal
+
+
+def test_astar_settings_keep_their_promises() -> None:
+    occ = GridMap.load(DATA / "arena2.map").occupied
+    grid = SearchGrid(occ)
+    start, goal = (11, 107), (273, 207)
+    best = astar(grid, start, goal)
+    table = astar(grid, start, goal, precompute_heuristic=True)
+    assert table.length == pytest.approx(best.length) and table.expansions == best.expansions
+    greedy = astar(grid, start, goal, weight=2.0)
+    assert best.length <= greedy.length <= 2.0 * best.length
+    assert greedy.expansions < best.expansions
+    with pytest.raises(ValueError, match="weight"):
+        astar(grid, start, goal, weight=0.5)
+    with pytest.raises(ValueError, match="connectivity"):
+        astar(grid, start, goal, connectivity=6)
+
+
+def test_astar_reports_no_path_and_bad_cells() -> None:
+    occ = np.zeros((5, 5), dtype=bool)
+    occ[:, 2] = True  # a wall cuts the grid in two
+    grid = SearchGrid(occ)
+    r = astar(grid, (0, 0), (4, 4))
+    assert not r.found and math.isinf(r.length) and len(r.path) == 0 and r.expansions == 10
+    with pytest.raises(ValueError, match=r"start cell .* on an obstacle"):
+        astar(grid, (2, 0), (4, 4))
+    with pytest.raises(ValueError, match=r"goal cell .* outside"):
+        astar(grid, (0, 0), (5, 4))
+    same = astar(grid, (1, 1), (1, 1))
+    assert same.found and same.length == 0 and len(same.path) == 1
+
+
+def test_astar_resumes_in_slices_to_the_same_answer() -> None:
+    grid = SearchGrid(GridMap.load(DATA / "arena2.map").occupied)
+    whole = astar(grid, (11, 107), (273, 207))
+    search = AstarSearch(grid, (11, 107), (273, 207))
+    slices = 0
+    while search.step(max_expansions=97) == SearchStatus.RUNNING:
+        slices += 1
+    part = search.result()
+    assert slices >= whole.expansions // 97
+    assert part.length == whole.length and part.expansions == whole.expansions
+    np.testing.assert_array_equal(part.path, whole.path)
+
+
+def test_a_new_search_makes_the_old_one_stale() -> None:
+    grid = SearchGrid(np.zeros((20, 20), dtype=bool))
+    old = AstarSearch(grid, (0, 0), (19, 19))
+    AstarSearch(grid, (0, 0), (5, 5))
+    with pytest.raises(RuntimeError, match="another search"):
+        old.step()
+
+
+def test_workspace_stays_within_32_bytes_a_cell() -> None:
+    grid = SearchGrid(np.zeros((300, 200), dtype=bool))
+    astar(grid, (0, 0), (199, 299))
+    assert grid.workspace.nbytes / (300 * 200) <= 32
+
+
+# -- line of sight --------------------------------------------------------------------------------
+@settings(max_examples=200, deadline=None)
+@given(grids)
+def test_line_of_sight_matches_the_exact_supercover_oracle(data) -> None:
+    case = random_grid(data)
+    if case is None:
+        return
+    occ, a, b = case
+    grid = SearchGrid(occ)
+    expected = segment_touches_only_free(occ, a, b)
+    assert line_clear(grid, a, b) == expected
+    # the float tracer for arbitrary points agrees on cell centres, in both directions
+    assert point_segment_clear(grid, a[0] + 0.5, a[1] + 0.5, b[0] + 0.5, b[1] + 0.5) == expected
+    assert point_segment_clear(grid, b[0] + 0.5, b[1] + 0.5, a[0] + 0.5, a[1] + 0.5) == expected
+    cells, clear = line_cells(grid, a, b)
+    assert clear == expected
+    assert not occ[cells[:, 1], cells[:, 0]].any()
+    if clear:
+        assert tuple(cells[-1]) == b
+
+
+def test_a_diagonal_through_a_corner_needs_both_side_cells() -> None:
+    occ = np.zeros((3, 3), dtype=bool)
+    occ[0, 1] = True  # one side of the diagonal (0,0) -> (1,1)
+    grid = SearchGrid(occ)
+    assert not line_clear(grid, (0, 0), (1, 1))
+    assert not point_segment_clear(grid, 0.5, 0.5, 1.5, 1.5)
+    assert line_clear(grid, (0, 1), (2, 2))
+    # a segment off the corner, between the two cells' centres' corner, slips past it
+    assert point_segment_clear(grid, 0.2, 0.9, 0.9, 1.9)
+    assert not point_segment_clear(grid, -0.1, 0.5, 0.5, 0.5)
+
+
+# -- TEA* -----------------------------------------------------------------------------------------
+@settings(max_examples=150, deadline=None)
+@given(grids, st.sampled_from([0.0, 3.0]))
+def test_teastar_paths_are_clear_joined_and_no_shorter_than_the_line(data, proximity) -> None:
+    case = random_grid(data)
+    if case is None:
+        return
+    occ, start, goal = case
+    reachable = math.isfinite(dijkstra_lengths(occ, start)[goal[1], goal[0]])
+    r = teastar(SearchGrid(occ), start, goal, proximity=proximity)
+    assert r.found == reachable
+    if not r.found:
+        return
+    assert tuple(r.path[0]) == start and tuple(r.path[-1]) == goal
+    assert path_clear(occ, r.path)
+    assert r.length >= math.dist(start, goal) - 1e-9
+    assert r.length == pytest.approx(polyline_length(r.path))
+    if r.mode == "switched":
+        assert segment_touches_only_free(occ, start, r.switch)
+        assert r.straight_length == pytest.approx(math.dist(start, r.switch))
+
+
+def test_teastar_phases() -> None:
+    occ = np.zeros((20, 40), dtype=bool)
+    occ[5:15, 20] = True  # an isolated wall across the middle of the line
+    grid = SearchGrid(occ)
+
+    clear = teastar(grid, (2, 2), (30, 3))
+    assert clear.mode == "straight" and clear.expansions == 0
+    assert clear.length == pytest.approx(math.dist((2, 2), (30, 3)))
+
+    near = teastar(grid, (18, 10), (22, 10), proximity=10)
+    assert near.mode == "astar" and near.switch is None and near.straight_length == 0
+    assert near.length == pytest.approx(astar(grid, (18, 10), (22, 10)).length)
+
+    switched = teastar(grid, (2, 10), (38, 10), proximity=10)
+    assert switched.mode == "switched" and switched.switch == (19, 10)
+    assert switched.straight_length == pytest.approx(17)
+    plain = astar(grid, (2, 10), (38, 10))
+    assert switched.expansions < plain.expansions
+    assert set(switched.phase_times) == {"proximity", "projection", "collision", "astar"}
+    assert switched.time_s == pytest.approx(sum(switched.phase_times.values()))
+
+
+def test_teastar_resumes_in_slices() -> None:
+    grid = SearchGrid(GridMap.load(DATA / "arena2.map").occupied)
+    whole = teastar(grid, (11, 107), (273, 207))
+    search = TeastarSearch(grid, (11, 107), (273, 207))
+    while search.step(max_expansions=50) == SearchStatus.RUNNING:
+        pass
+    assert search.result().length == whole.length
+
+
+def test_turning_points_drop_collinear_vertices() -> None:
+    path = np.array([[0, 0], [1, 1], [2, 2], [3, 2], [4, 2], [4, 3]])
+    np.testing.assert_array_equal(turning_points(path), [[0, 0], [2, 2], [4, 2], [4, 3]])
+    assert polyline_length(turning_points(path)) == pytest.approx(polyline_length(path))
