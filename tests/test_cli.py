@@ -1,0 +1,147 @@
+"""The ``teastar`` command: plan, scen, and its answers to bad input (one line, exit code 2)."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from teastar_ompl.cli import main
+from teastar_ompl.maps import GridMap
+from teastar_ompl.search import SearchGrid, line_clear
+
+DATA = Path(__file__).parent / "data" / "movingai"
+ARENA2 = DATA / "arena2.map"
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def bad_input(capsys, *argv: str) -> str:
+    """Run a command that must fail on its input; returns its one stderr line."""
+    code, out, err = run(capsys, *argv)
+    assert code == 2, (out, err)
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    return err
+
+
+# -- plan -----------------------------------------------------------------------------------------
+def test_plan_json_and_plot(capsys, tmp_path: Path) -> None:
+    plot = tmp_path / "plot.png"
+    # Moving AI frame: cell (x=11, y=107) has its centre at world (11.5, 209 - 107 - 0.5)
+    code, out, _ = run(capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5",
+                       "--planner", "astar", "--json", "--plot", plot)
+    assert code == 0
+    record = json.loads(out)
+    assert record["planner"] == "astar" and record["solved"]
+    assert record["path_length"] == pytest.approx(363.92388153, rel=1e-6)  # the .scen optimum
+    assert record["expansions"] > 0 and record["time_s"] > 0
+    assert record["path"][0] == [11.5, 101.5] and record["path"][-1] == [273.5, 1.5]
+    image = cv2.imread(str(plot))
+    assert image is not None and image.shape[0] > 200
+    assert not list(tmp_path.glob(".plot*"))  # no temporary file left behind
+
+
+def test_plan_teastar_reports_its_switching_point(capsys) -> None:
+    code, out, _ = run(capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5",
+                       "--json")
+    record = json.loads(out)
+    assert code == 0 and record["planner"] == "teastar" and record["mode"] == "switched"
+    sx, sy = record["switch"]
+    assert record["straight_length"] == pytest.approx(math.dist((11.5, 101.5), (sx, sy)))
+    assert record["path"][1] == [sx, sy]
+    assert set(record["phase_times"]) == {"proximity", "projection", "collision", "astar"}
+
+
+def test_plan_text_output(capsys) -> None:
+    code, out, _ = run(capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5")
+    assert code == 0
+    assert "path length" in out and "expansions" in out and "switch S" in out
+
+
+def test_plan_unreachable_goal_is_no_path(capsys, tmp_path: Path) -> None:
+    occ = np.full((20, 20), 255, dtype=np.uint8)
+    occ[:, 10] = 0  # a black wall splits the image
+    cv2.imwrite(str(tmp_path / "split.png"), occ)
+    code, out, err = run(capsys, "plan", tmp_path / "split.png", "--start", "2,2",
+                         "--goal", "18,18", "--json")
+    assert code == 1 and json.loads(out)["solved"] is False and err == ""
+    code, out, _ = run(capsys, "plan", tmp_path / "split.png", "--start", "2,2", "--goal", "18,18")
+    assert code == 1 and "no path" in out
+
+
+def test_plan_bad_input(capsys, tmp_path: Path) -> None:
+    assert "no such file" in bad_input(capsys, "plan", tmp_path / "none.png", "--start", "1,1",
+                                       "--goal", "2,2")
+    (tmp_path / "text.png").write_text("not an image")
+    assert "text.png" in bad_input(capsys, "plan", tmp_path / "text.png", "--start", "1,1",
+                                   "--goal", "2,2")
+    (tmp_path / "m.yaml").write_text("image: m.png\n")
+    assert "resolution" in bad_input(capsys, "plan", tmp_path / "m.yaml", "--start", "1,1",
+                                     "--goal", "2,2")
+    (tmp_path / "bad.map").write_text("type octile\nheight 2\nwidth 2\nmap\n..\n.\n")
+    assert "bad.map" in bad_input(capsys, "plan", tmp_path / "bad.map", "--start", "0.5,0.5",
+                                  "--goal", "1.5,1.5")
+    assert "outside the map" in bad_input(capsys, "plan", ARENA2, "--start=-1,5",
+                                          "--goal", "273.5,1.5")
+    assert "on an obstacle" in bad_input(capsys, "plan", ARENA2, "--start", "0.5,0.5",
+                                         "--goal", "273.5,1.5")
+    assert "X,Y" in bad_input(capsys, "plan", ARENA2, "--start", "1;2", "--goal", "2,2")
+
+
+# -- scen -----------------------------------------------------------------------------------------
+def test_scen_astar_is_optimal_and_writes_paths(capsys, tmp_path: Path) -> None:
+    out_file = tmp_path / "paths.jsonl"
+    code, out, _ = run(capsys, "scen", DATA / "arena2.map.scen", "--planner", "astar", "--json",
+                       "--paths", out_file)
+    summary = json.loads(out)
+    assert code == 0
+    assert summary["scenarios"] == summary["solved"] == summary["optimal"] == 910
+    assert summary["mismatches"] == 0 and summary["expansions"] > 0
+    assert 0 < summary["search_time_s"] < 60
+    lines = [json.loads(line) for line in out_file.read_text().splitlines()]
+    assert len(lines) == 910
+    grid = SearchGrid(GridMap.load(ARENA2).occupied)
+    for row in lines[::37]:
+        path = [tuple(p) for p in row["path"]]
+        assert path[0] == tuple(row["start"]) and path[-1] == tuple(row["goal"])
+        assert all(line_clear(grid, a, b) for a, b in zip(path[:-1], path[1:], strict=True))
+        assert row["optimal"] and math.isclose(row["length"], row["optimal_length"], rel_tol=1e-5)
+
+
+def test_scen_teastar_counts_its_departures_from_optimal(capsys) -> None:
+    code, out, _ = run(capsys, "scen", DATA / "arena2.map.scen", "--map", ARENA2, "--json")
+    s = json.loads(out)
+    assert code == 0 and s["planner"] == "teastar" and s["solved"] == 910
+    assert s["optimal"] + s["mismatches"] == 910
+    assert s["shorter"] + s["longer"] == s["mismatches"] and s["longer"] > 0
+
+
+def test_scen_bad_input_keeps_existing_output(capsys, tmp_path: Path) -> None:
+    keep = tmp_path / "paths.jsonl"
+    keep.write_text("precious\n")
+    bad = tmp_path / "bad.scen"
+    bad.write_text("version 1\n0\tarena2.map\t281\t209\t1\t1\n")
+    assert "bad.scen" in bad_input(capsys, "scen", bad, "--map", ARENA2, "--paths", keep)
+    off = tmp_path / "off.scen"
+    off.write_text("version 1\n0\tarena2.map\t281\t209\t99\t159\t900\t162\t3.8\n")
+    assert "off.scen" in bad_input(capsys, "scen", off, "--map", ARENA2, "--paths", keep)
+    assert "no such file" in bad_input(capsys, "scen", tmp_path / "none.scen")
+    assert keep.read_text() == "precious\n"
+
+
+def test_the_installed_command_runs_as_a_module(tmp_path: Path) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "teastar_ompl.cli", "scen", str(tmp_path / "x.scen")],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1
