@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import subprocess
@@ -38,8 +39,20 @@ def bad_input(capsys, *argv: str) -> str:
 def test_plan_json_and_plot(capsys, tmp_path: Path) -> None:
     plot = tmp_path / "plot.png"
     # Moving AI frame: cell (x=11, y=107) has its centre at world (11.5, 209 - 107 - 0.5)
-    code, out, _ = run(capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5",
-                       "--planner", "astar", "--json", "--plot", plot)
+    code, out, _ = run(
+        capsys,
+        "plan",
+        ARENA2,
+        "--start",
+        "11.5,101.5",
+        "--goal",
+        "273.5,1.5",
+        "--planner",
+        "astar",
+        "--json",
+        "--plot",
+        plot,
+    )
     assert code == 0
     record = json.loads(out)
     assert record["planner"] == "astar" and record["solved"]
@@ -52,8 +65,9 @@ def test_plan_json_and_plot(capsys, tmp_path: Path) -> None:
 
 
 def test_plan_teastar_reports_its_switching_point(capsys) -> None:
-    code, out, _ = run(capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5",
-                       "--json")
+    code, out, _ = run(
+        capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5", "--json"
+    )
     record = json.loads(out)
     assert code == 0 and record["planner"] == "teastar" and record["mode"] == "switched"
     sx, sy = record["switch"]
@@ -72,37 +86,52 @@ def test_plan_unreachable_goal_is_no_path(capsys, tmp_path: Path) -> None:
     occ = np.full((20, 20), 255, dtype=np.uint8)
     occ[:, 10] = 0  # a black wall splits the image
     cv2.imwrite(str(tmp_path / "split.png"), occ)
-    code, out, err = run(capsys, "plan", tmp_path / "split.png", "--start", "2,2",
-                         "--goal", "18,18", "--json")
+    code, out, err = run(
+        capsys, "plan", tmp_path / "split.png", "--start", "2,2", "--goal", "18,18", "--json"
+    )
     assert code == 1 and json.loads(out)["solved"] is False and err == ""
     code, out, _ = run(capsys, "plan", tmp_path / "split.png", "--start", "2,2", "--goal", "18,18")
     assert code == 1 and "no path" in out
 
 
 def test_plan_bad_input(capsys, tmp_path: Path) -> None:
-    assert "no such file" in bad_input(capsys, "plan", tmp_path / "none.png", "--start", "1,1",
-                                       "--goal", "2,2")
+    assert "no such file" in bad_input(
+        capsys, "plan", tmp_path / "none.png", "--start", "1,1", "--goal", "2,2"
+    )
     (tmp_path / "text.png").write_text("not an image")
-    assert "text.png" in bad_input(capsys, "plan", tmp_path / "text.png", "--start", "1,1",
-                                   "--goal", "2,2")
+    assert "text.png" in bad_input(
+        capsys, "plan", tmp_path / "text.png", "--start", "1,1", "--goal", "2,2"
+    )
     (tmp_path / "m.yaml").write_text("image: m.png\n")
-    assert "resolution" in bad_input(capsys, "plan", tmp_path / "m.yaml", "--start", "1,1",
-                                     "--goal", "2,2")
+    assert "resolution" in bad_input(
+        capsys, "plan", tmp_path / "m.yaml", "--start", "1,1", "--goal", "2,2"
+    )
     (tmp_path / "bad.map").write_text("type octile\nheight 2\nwidth 2\nmap\n..\n.\n")
-    assert "bad.map" in bad_input(capsys, "plan", tmp_path / "bad.map", "--start", "0.5,0.5",
-                                  "--goal", "1.5,1.5")
-    assert "outside the map" in bad_input(capsys, "plan", ARENA2, "--start=-1,5",
-                                          "--goal", "273.5,1.5")
-    assert "on an obstacle" in bad_input(capsys, "plan", ARENA2, "--start", "0.5,0.5",
-                                         "--goal", "273.5,1.5")
+    assert "bad.map" in bad_input(
+        capsys, "plan", tmp_path / "bad.map", "--start", "0.5,0.5", "--goal", "1.5,1.5"
+    )
+    assert "outside the map" in bad_input(
+        capsys, "plan", ARENA2, "--start=-1,5", "--goal", "273.5,1.5"
+    )
+    assert "on an obstacle" in bad_input(
+        capsys, "plan", ARENA2, "--start", "0.5,0.5", "--goal", "273.5,1.5"
+    )
     assert "X,Y" in bad_input(capsys, "plan", ARENA2, "--start", "1;2", "--goal", "2,2")
 
 
 # -- scen -----------------------------------------------------------------------------------------
 def test_scen_astar_is_optimal_and_writes_paths(capsys, tmp_path: Path) -> None:
     out_file = tmp_path / "paths.jsonl"
-    code, out, _ = run(capsys, "scen", DATA / "arena2.map.scen", "--planner", "astar", "--json",
-                       "--paths", out_file)
+    code, out, _ = run(
+        capsys,
+        "scen",
+        DATA / "arena2.map.scen",
+        "--planner",
+        "astar",
+        "--json",
+        "--paths",
+        out_file,
+    )
     summary = json.loads(out)
     assert code == 0
     assert summary["scenarios"] == summary["solved"] == summary["optimal"] == 910
@@ -114,7 +143,7 @@ def test_scen_astar_is_optimal_and_writes_paths(capsys, tmp_path: Path) -> None:
     for row in lines[::37]:
         path = [tuple(p) for p in row["path"]]
         assert path[0] == tuple(row["start"]) and path[-1] == tuple(row["goal"])
-        assert all(line_clear(grid, a, b) for a, b in zip(path[:-1], path[1:], strict=True))
+        assert all(line_clear(grid, a, b) for a, b in itertools.pairwise(path))
         assert row["optimal"] and math.isclose(row["length"], row["optimal_length"], rel_tol=1e-5)
 
 
@@ -142,6 +171,8 @@ def test_scen_bad_input_keeps_existing_output(capsys, tmp_path: Path) -> None:
 def test_the_installed_command_runs_as_a_module(tmp_path: Path) -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "teastar_ompl.cli", "scen", str(tmp_path / "x.scen")],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1
