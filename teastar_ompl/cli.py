@@ -172,7 +172,7 @@ def _cmd_scen(args: argparse.Namespace) -> int:
 
 # -- parser ---------------------------------------------------------------------------------------
 def _add_kernel_options(p: argparse.ArgumentParser) -> None:
-    from teastar_ompl.search.teastar import DEFAULT_PROXIMITY
+    from teastar_ompl.search.teastar_search import DEFAULT_PROXIMITY
 
     p.add_argument(
         "--planner",

@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from teastar_ompl.search.astar import AstarSearch
+from teastar_ompl.search.astar_search import AstarSearch
 from teastar_ompl.search.grid import SearchGrid
 from teastar_ompl.search.line_of_sight import centres_clear, trace_centres
 from teastar_ompl.search.result import SearchStatus, TeastarResult
