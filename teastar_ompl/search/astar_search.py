@@ -28,6 +28,9 @@ from teastar_ompl.search.grid import (
 from teastar_ompl.search.result import SearchResult, SearchStatus, not_found
 
 SQRT2 = math.sqrt(2.0)
+# The hot loops index with unsigned integers: numba then skips its negative-index wrap-around
+# branch on every access, which measured 20-25% of the A* time.
+U = np.uint64
 # Keys are (1 - TIE) g + h: among equal f the deeper node wins, which saves many expansions on
 # open maps. It is weighted A* with w = 1 / (1 - TIE), so lengths stay within 1e-10 of optimal.
 TIE = 1e-10
@@ -60,16 +63,16 @@ def _h(c, r, gc, gr, eight, weight):
 def _sift_up(heap_node, heap_key, heap_pos, i, node, key):
     while i > 0:
         p = (i - 1) >> 2
-        if heap_key[p] <= key:
+        if heap_key[U(p)] <= key:
             break
-        q = heap_node[p]
-        heap_node[i] = q
-        heap_key[i] = heap_key[p]
-        heap_pos[q] = i
+        q = heap_node[U(p)]
+        heap_node[U(i)] = q
+        heap_key[U(i)] = heap_key[U(p)]
+        heap_pos[U(q)] = i
         i = p
-    heap_node[i] = node
-    heap_key[i] = key
-    heap_pos[node] = i
+    heap_node[U(i)] = node
+    heap_key[U(i)] = key
+    heap_pos[U(node)] = i
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -78,30 +81,42 @@ def _pop(heap_node, heap_key, heap_pos, size):
     top = heap_node[0]
     size -= 1
     if size > 0:
-        node = heap_node[size]
-        key = heap_key[size]
+        node = heap_node[U(size)]
+        key = heap_key[U(size)]
         i = 0
         while True:
             first = 4 * i + 1
             if first >= size:
                 break
-            m = first
-            mk = heap_key[first]
-            last = min(first + 4, size)
-            for k in range(first + 1, last):
-                if heap_key[k] < mk:
-                    mk = heap_key[k]
-                    m = k
+            if first + 3 < size:
+                # all four children: a branch-light tournament
+                k0 = heap_key[U(first)]
+                k1 = heap_key[U(first + 1)]
+                k2 = heap_key[U(first + 2)]
+                k3 = heap_key[U(first + 3)]
+                a = first if k0 <= k1 else first + 1
+                ka = min(k0, k1)
+                b = first + 2 if k2 <= k3 else first + 3
+                kb = min(k2, k3)
+                m = a if ka <= kb else b
+                mk = min(ka, kb)
+            else:
+                m = first
+                mk = heap_key[U(first)]
+                for k in range(first + 1, size):
+                    if heap_key[U(k)] < mk:
+                        mk = heap_key[U(k)]
+                        m = k
             if mk >= key:
                 break
-            q = heap_node[m]
-            heap_node[i] = q
-            heap_key[i] = mk
-            heap_pos[q] = i
+            q = heap_node[U(m)]
+            heap_node[U(i)] = q
+            heap_key[U(i)] = mk
+            heap_pos[U(q)] = i
             i = m
-        heap_node[i] = node
-        heap_key[i] = key
-        heap_pos[node] = i
+        heap_node[U(i)] = node
+        heap_key[U(i)] = key
+        heap_pos[U(node)] = i
     return top
 
 
@@ -173,35 +188,35 @@ def astar_run(
             break
         u = _pop(heap_node, heap_key, heap_pos, size)
         size -= 1
-        state[u] |= CLOSED
+        state[U(u)] |= CLOSED
         if u == goal:
             status = FOUND
             break
         done += 1
         uc = u % stride
         ur = u // stride
-        gu = g[u]
+        gu = g[U(u)]
         for d in range(ndirs):
             v = u + off[d]
-            if blocked[v]:
+            if blocked[U(v)]:
                 continue
             if d >= 4:
-                if blocked[u + DCOL[d]] or blocked[u + DROW[d] * stride]:
+                if blocked[U(u + DCOL[d])] or blocked[U(u + DROW[d] * stride)]:
                     continue
                 ng = gu + SQRT2
             else:
                 ng = gu + 1.0
-            if stamp[v] != cur:  # first seen in this search: a new heap entry
-                stamp[v] = cur
+            if stamp[U(v)] != cur:  # first seen in this search: a new heap entry
+                stamp[U(v)] = cur
                 i = size
                 size += 1
-            elif ng < g[v] and not (state[v] & CLOSED):  # a shorter way to an open node
-                i = heap_pos[v]
+            elif ng < g[U(v)] and not (state[U(v)] & CLOSED):  # a shorter way to an open node
+                i = heap_pos[U(v)]
             else:
                 continue
-            g[v] = ng
-            state[v] = d
-            h = hfull[v] if use_table else _h(uc + DCOL[d], ur + DROW[d], gc, gr, eight, weight)
+            g[U(v)] = ng
+            state[U(v)] = d
+            h = hfull[U(v)] if use_table else _h(uc + DCOL[d], ur + DROW[d], gc, gr, eight, weight)
             _sift_up(heap_node, heap_key, heap_pos, i, v, (1.0 - TIE) * ng + h)
     ctl[CTL_HEAP_SIZE] = size
     ctl[CTL_EXPANSIONS] += done
