@@ -18,6 +18,8 @@ from teastar_ompl.search.grid import SearchGrid
 # How close two boundary crossings must be to count as one vertex crossing; conservative for
 # arbitrary points, exact (zero) for cell centres, whose crossing ratios divide exactly.
 _VERTEX_TOL = 1e-9
+# Unsigned indices spare numba's negative-index check on every access (see astar_search).
+U = np.uint64
 
 
 @njit(cache=True, nogil=True)
@@ -35,7 +37,7 @@ def trace_centres(blocked, stride, c0, r0, c1, r1, out):
     sy = 1 if r1 > r0 else -1
     idx = (r0 + 1) * stride + (c0 + 1)
     record = out.size > 0
-    if blocked[idx]:
+    if blocked[U(idx)]:
         return 0, False
     if record:
         out[0] = idx
@@ -52,7 +54,7 @@ def trace_centres(blocked, stride, c0, r0, c1, r1, out):
         else:
             lhs, rhs = 1, 0
         if lhs == rhs:  # through a vertex: both side cells are touched
-            if blocked[idx + sx] or blocked[idx + sy * stride]:
+            if blocked[U(idx + sx)] or blocked[U(idx + sy * stride)]:
                 return n, False
             idx += sx + sy * stride
             i += 1
@@ -63,7 +65,7 @@ def trace_centres(blocked, stride, c0, r0, c1, r1, out):
         else:
             idx += sy * stride
             j += 1
-        if blocked[idx]:
+        if blocked[U(idx)]:
             return n, False
         if record:
             out[n] = idx
@@ -102,7 +104,7 @@ def segment_clear(blocked, stride, width, height, x0, y0, x1, y1):
     ex = _cell_of(x1, width)
     ey = _cell_of(y1, height)
     idx = (cy + 1) * stride + (cx + 1)
-    if blocked[idx]:
+    if blocked[U(idx)]:
         return False
     dx = x1 - x0
     dy = y1 - y0
@@ -120,7 +122,7 @@ def segment_clear(blocked, stride, width, height, x0, y0, x1, y1):
         else:
             diff = 1.0
         if abs(diff) <= _VERTEX_TOL:
-            if blocked[idx + sx] or blocked[idx + sy * stride]:
+            if blocked[U(idx + sx)] or blocked[U(idx + sy * stride)]:
                 return False
             cx += sx
             cy += sy
@@ -131,7 +133,7 @@ def segment_clear(blocked, stride, width, height, x0, y0, x1, y1):
         else:
             cy += sy
             idx += sy * stride
-        if blocked[idx]:
+        if blocked[U(idx)]:
             return False
     return True
 
