@@ -1,0 +1,213 @@
+"""Problem files: a map, its loading options, and named start/goal cases.
+
+A problem is a TOML file (``maps/*.toml``)::
+
+    name = "paper"                 # optional; default: the file's stem
+    map = "paper-arena.yaml"       # relative to the TOML file
+    runs = 10                      # default runs per planner and case
+    time_limit = 5.0               # default seconds per run
+    [map_options]                  # passed to GridMap.load (cell_size, threshold, ...)
+    cell_size = 1.0
+    [cases.case1]
+    start = [5.0, 5.0]             # world units
+    goal = [90.0, 90.0]
+    paper_astar_length_px = 697.6955   # any other key is kept as the case's extra data
+
+or a Moving AI ``.scen`` file, whose scenarios become cases (``sample`` of them, spread over
+the buckets), the map being found beside it.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from teastar_ompl.errors import QueryError, ScenarioError
+from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.maps.scenarios import (
+    check_scenarios,
+    find_scenario_map,
+    read_scenarios,
+    sample_scenarios,
+)
+from teastar_ompl.planning import cells_to_world, query_cell
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+DEFAULT_RUNS = 10
+DEFAULT_TIME_LIMIT = 5.0
+_TOP_KEYS = {
+    "name",
+    "map",
+    "runs",
+    "time_limit",
+    "map_options",
+    "cases",
+    "description",
+    "length_unit",
+    "length_scale",
+}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A start/goal query in world units, with any extra data the file gives it."""
+
+    name: str
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A map with its cases, and the default run count and time limit.
+
+    Reports give path lengths as world length x ``length_scale``, in ``length_unit`` (the
+    paper's arena: pixels, 5 to a world unit).
+    """
+
+    name: str
+    source: Path
+    map_path: Path
+    map_options: dict[str, Any]
+    cases: tuple[Case, ...]
+    runs: int = DEFAULT_RUNS
+    time_limit: float = DEFAULT_TIME_LIMIT
+    length_unit: str = ""
+    length_scale: float = 1.0
+
+    def load_map(self) -> GridMap:
+        """The problem's map, loaded with its options."""
+        return GridMap.load(self.map_path, **self.map_options)
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """A TOML file as a dict; ScenarioError naming the file for a missing or malformed one."""
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: malformed TOML: {exc}") from None
+
+
+def _point(value: Any, where: str) -> tuple[float, float]:
+    ok = isinstance(value, list) and len(value) == 2
+    if ok and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value):
+        x, y = float(value[0]), float(value[1])
+        if math.isfinite(x) and math.isfinite(y):
+            return x, y
+    raise ScenarioError(f"{where} must be [x, y] (two numbers), got {value!r}")
+
+
+def _positive(value: Any, where: str, kind: type) -> Any:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+        raise ScenarioError(f"{where} must be a positive number, got {value!r}")
+    if kind is int and value != int(value):
+        raise ScenarioError(f"{where} must be a whole number, got {value!r}")
+    return kind(value)
+
+
+def _toml_problem(path: Path) -> Problem:
+    doc = read_toml(path)
+    unknown = sorted(set(doc) - _TOP_KEYS)
+    if unknown:
+        raise ScenarioError(f"{path}: unknown key(s) {', '.join(unknown)}")
+    if not isinstance(doc.get("map"), str):
+        raise ScenarioError(f"{path}: missing 'map' (the map file, relative to this file)")
+    map_path = (path.parent / doc["map"]).resolve()
+    if not map_path.is_file():
+        raise ScenarioError(f"{path}: map {doc['map']!r} not found ({map_path})")
+    options = doc.get("map_options", {})
+    if not isinstance(options, dict):
+        raise ScenarioError(f"{path}: [map_options] must be a table")
+    cases_doc = doc.get("cases")
+    if not isinstance(cases_doc, dict) or not cases_doc:
+        raise ScenarioError(f"{path}: no cases (add [cases.NAME] tables with start and goal)")
+    cases = []
+    for name, spec in cases_doc.items():
+        where = f"{path}: case {name!r}"
+        if not isinstance(spec, dict) or "start" not in spec or "goal" not in spec:
+            raise ScenarioError(f"{where} needs start = [x, y] and goal = [x, y]")
+        extra = {k: v for k, v in spec.items() if k not in ("start", "goal")}
+        cases.append(
+            Case(
+                name,
+                _point(spec["start"], f"{where} start"),
+                _point(spec["goal"], f"{where} goal"),
+                extra,
+            )
+        )
+    return Problem(
+        name=str(doc.get("name", path.stem)),
+        source=path,
+        map_path=map_path,
+        map_options=dict(options),
+        cases=tuple(cases),
+        runs=_positive(doc.get("runs", DEFAULT_RUNS), f"{path}: runs", int),
+        time_limit=_positive(
+            doc.get("time_limit", DEFAULT_TIME_LIMIT), f"{path}: time_limit", float
+        ),
+    )
+
+
+def _scen_problem(path: Path, sample: int | None) -> Problem:
+    scenarios = read_scenarios(path)
+    if sample is not None:
+        scenarios = sample_scenarios(scenarios, sample)
+    map_path = find_scenario_map(path, scenarios)
+    grid_map = GridMap.load(map_path)
+    check_scenarios(scenarios, grid_map, path)
+    cases = []
+    for i, s in enumerate(scenarios):
+        start, goal = cells_to_world(grid_map, [s.start, s.goal])
+        cases.append(
+            Case(
+                f"b{s.bucket:03d}-{i:04d}",
+                (float(start[0]), float(start[1])),
+                (float(goal[0]), float(goal[1])),
+                {"optimal_length": s.optimal_length, "bucket": s.bucket},
+            )
+        )
+    name = path.name.removesuffix(".scen").removesuffix(".map")
+    return Problem(name, path, map_path, {}, tuple(cases))
+
+
+def load_problem(path: str | Path, sample: int | None = None, check: bool = True) -> Problem:
+    """Read a problem file (``.toml``) or a Moving AI ``.scen`` (``sample`` picks that many
+    scenarios spread over its buckets). With ``check``, the map is loaded and every case's
+    start and goal must be free cells on it. Errors are one line naming the file."""
+    path = Path(path)
+    if sample is not None and sample < 1:
+        raise ScenarioError(f"--sample must be at least 1, got {sample}")
+    if path.suffix.lower() == ".scen":
+        return _scen_problem(path, sample)
+    if path.suffix.lower() != ".toml":
+        raise ScenarioError(f"{path}: a problem is a .toml problem file or a Moving AI .scen")
+    problem = _toml_problem(path)
+    if check:
+        check_cases(problem, problem.load_map())
+    return problem
+
+
+def check_cases(problem: Problem, grid_map: GridMap) -> None:
+    """ScenarioError naming the file and case whose start or goal is off the map or blocked."""
+    for case in problem.cases:
+        for what, xy in (("start", case.start), ("goal", case.goal)):
+            try:
+                query_cell(grid_map, xy, what)
+            except QueryError as exc:
+                raise ScenarioError(f"{problem.source}: case {case.name!r}: {exc}") from None
+
+
+__all__ = ["Case", "Problem", "check_cases", "load_problem", "read_toml"]

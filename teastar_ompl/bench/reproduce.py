@@ -1,0 +1,243 @@
+"""The paper's Table 2 re-measured: TEA* against two A* baselines on the reconstructed arena.
+
+Baselines: the paper's conventional A*, which computes the heuristic of every node of the work
+area before searching (the paper's own description of it), and a modern A* that computes each
+heuristic when a node is first reached. Processing time is the search's own time (median of
+``runs`` repeats, planners interleaved so that drift hits all alike); path lengths are in the
+problem's length unit (the arena: pixels).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import statistics
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from teastar_ompl.bench.problems import Problem, load_problem
+from teastar_ompl.files import write_atomically
+from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.planning import MapPlan, plan
+from teastar_ompl.search import warm_up
+
+#: The three planners of the table: label -> (kernel planner, kernel settings).
+PLANNERS: dict[str, tuple[str, dict[str, Any]]] = {
+    "teastar": ("teastar", {}),
+    "astar": ("astar", {"precompute_heuristic": True}),  # the paper's conventional A*
+    "modern": ("astar", {}),
+}
+#: The paper's claims, as (text, check on our rows).
+CLAIM_MAX_DECREASE = 94.6
+CLAIM_MAX_INCREASE = 3.89
+CLAIM_MEAN_DECREASE = 65.0
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """One case: each planner's median time (s), its path length, and its last plan."""
+
+    case: str
+    times: dict[str, float]
+    lengths: dict[str, float]
+    plans: dict[str, MapPlan]
+    paper: dict[str, float]
+
+
+def pct_decrease(base: float, new: float) -> float:
+    """How much less ``new`` is than ``base``, in percent."""
+    return 100.0 * (base - new) / base
+
+
+def measure(problem: Problem, grid_map: GridMap, runs: int) -> list[CaseResult]:
+    """Run every planner ``runs`` times on every case of ``problem``."""
+    warm_up()
+    results = []
+    for case in problem.cases:
+        times: dict[str, list[float]] = {label: [] for label in PLANNERS}
+        plans: dict[str, MapPlan] = {}
+        for _ in range(runs):
+            for label, (planner, settings) in PLANNERS.items():
+                p = plan(grid_map, case.start, case.goal, planner, **settings)
+                times[label].append(p.time_s)
+                plans[label] = p
+        paper = {
+            k.removeprefix("paper_"): float(v)
+            for k, v in case.extra.items()
+            if k.startswith("paper_")
+        }
+        results.append(
+            CaseResult(
+                case=case.name,
+                times={label: statistics.median(t) for label, t in times.items()},
+                lengths={label: p.length * problem.length_scale for label, p in plans.items()},
+                plans=plans,
+                paper=paper,
+            )
+        )
+    return results
+
+
+def table_rows(results: Sequence[CaseResult]) -> list[dict[str, Any]]:
+    """Rows of ``table2.csv``: ours against the paper-style A*, against the modern A*, and
+    the paper's own numbers."""
+    rows = []
+    for r in results:
+        row: dict[str, Any] = {"case": r.case}
+        for prefix, base in (("", "astar"), ("modern_", "modern")):
+            row[f"{prefix}astar_time_s"] = r.times[base]
+            row[f"{prefix}astar_length_px"] = r.lengths[base]
+            row[f"{prefix}teastar_time_s"] = r.times["teastar"]
+            row[f"{prefix}teastar_length_px"] = r.lengths["teastar"]
+            row[f"{prefix}time_decrease_pct"] = pct_decrease(r.times[base], r.times["teastar"])
+            row[f"{prefix}length_increase_pct"] = -pct_decrease(
+                r.lengths[base], r.lengths["teastar"]
+            )
+        p = r.paper
+        if {"astar_time_s", "teastar_time_s", "astar_length_px", "teastar_length_px"} <= set(p):
+            row.update(
+                {
+                    "paper_astar_time_s": p["astar_time_s"],
+                    "paper_astar_length_px": p["astar_length_px"],
+                    "paper_teastar_time_s": p["teastar_time_s"],
+                    "paper_teastar_length_px": p["teastar_length_px"],
+                    "paper_time_decrease_pct": pct_decrease(p["astar_time_s"], p["teastar_time_s"]),
+                    "paper_length_increase_pct": -pct_decrease(
+                        p["astar_length_px"], p["teastar_length_px"]
+                    ),
+                }
+            )
+        rows.append(row)
+    return rows
+
+
+def claims(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """Which of the paper's claims hold on this machine, against which baseline."""
+    lines = []
+    for prefix, name in (("", "the paper's conventional A*"), ("modern_", "a modern A*")):
+        dec = [row[f"{prefix}time_decrease_pct"] for row in rows]
+        inc = [row[f"{prefix}length_increase_pct"] for row in rows]
+        checks = [
+            (
+                f"up to {CLAIM_MAX_DECREASE}% less time",
+                max(dec) >= CLAIM_MAX_DECREASE,
+                f"best case {max(dec):.1f}% less",
+            ),
+            (
+                f"at most {CLAIM_MAX_INCREASE}% longer paths",
+                max(inc) <= CLAIM_MAX_INCREASE,
+                f"worst case {max(inc):+.2f}%",
+            ),
+            (
+                f"at least {CLAIM_MEAN_DECREASE:g}% less time on average",
+                statistics.mean(dec) >= CLAIM_MEAN_DECREASE,
+                f"mean {statistics.mean(dec):.1f}% less",
+            ),
+        ]
+        for text, holds, measured in checks:
+            verdict = "holds" if holds else "does not hold"
+            lines.append(f"Against {name}: '{text}' {verdict} ({measured}).")
+    return lines
+
+
+def _fmt(value: Any) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def table_markdown(rows: Sequence[dict[str, Any]], problem: Problem, runs: int) -> str:
+    """Table 2 laid out like the paper's, ours beside the paper's, then the claims."""
+    unit = problem.length_unit or "world units"
+    head = (
+        "| Case | A* time (s) | A* length | TEA* time (s) | TEA* length | % less time "
+        "| % longer | modern A* time (s) | % less time vs modern | paper A* time (s) "
+        "| paper A* length | paper TEA* time (s) | paper TEA* length | paper % less time "
+        "| paper % longer |"
+    )
+    lines = [
+        f"Table 2 re-measured on the reconstructed arena ({problem.name}); median of {runs} "
+        f"runs; lengths in {unit}. A* is the paper's conventional A* (heuristic computed for "
+        "every node before searching); modern A* computes it lazily.",
+        "",
+        head,
+        "|" + "---|" * (head.count("|") - 1),
+    ]
+    keys = [
+        "astar_time_s",
+        "astar_length_px",
+        "teastar_time_s",
+        "teastar_length_px",
+        "time_decrease_pct",
+        "length_increase_pct",
+        "modern_astar_time_s",
+        "modern_time_decrease_pct",
+        "paper_astar_time_s",
+        "paper_astar_length_px",
+        "paper_teastar_time_s",
+        "paper_teastar_length_px",
+        "paper_time_decrease_pct",
+        "paper_length_increase_pct",
+    ]
+    for row in rows:
+        cells = [row["case"]] + [_fmt(row.get(k, "")) for k in keys]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", *[f"- {c}" for c in claims(rows)], ""]
+    return "\n".join(lines)
+
+
+def write_csv(rows: Sequence[dict[str, Any]]) -> str:
+    """``table2.csv`` text (columns in first-seen order)."""
+    fields: list[str] = []
+    for row in rows:
+        fields += [k for k in row if k not in fields]
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
+def draw_figures(
+    grid_map: GridMap, results: Sequence[CaseResult], problem: Problem, out: Path
+) -> list[Path]:
+    """Figures 2 and 3: every case's path over the arena, its time and length written next to
+    it; for the paper's conventional A* and for TEA*."""
+    from teastar_ompl.plotting import label_text, plot_paths
+
+    written = []
+    for fig, label, title in (
+        ("figure2-astar.png", "astar", "conventional A*"),
+        ("figure3-teastar.png", "teastar", "time-efficient A*"),
+    ):
+        plans = [r.plans[label] for r in results]
+        texts = [f"{r.case}\n" + label_text(r.times[label], r.lengths[label]) for r in results]
+        written.append(
+            plot_paths(
+                grid_map,
+                [p.path for p in plans],
+                out / fig,
+                labels=[r.case for r in results],
+                texts=texts,
+                switches=[p.switch for p in plans] if label == "teastar" else None,
+                title=f"Simulation for {title} ({problem.name})",
+            )
+        )
+    return written
+
+
+def reproduce(problem_path: str | Path, out: str | Path, runs: int = 20) -> tuple[str, Path]:
+    """Measure, write ``table2.csv``, ``table2.md`` and ``figures/`` under ``out``; returns
+    the Markdown table and the output folder."""
+    if runs < 1:
+        raise ValueError(f"runs must be at least 1, got {runs}")
+    problem = load_problem(problem_path)
+    grid_map = problem.load_map()
+    results = measure(problem, grid_map, runs)
+    rows = table_rows(results)
+    out = Path(out)
+    markdown = table_markdown(rows, problem, runs)
+    write_atomically(out / "table2.csv", lambda tmp: tmp.write_text(write_csv(rows)))
+    write_atomically(out / "table2.md", lambda tmp: tmp.write_text(markdown))
+    draw_figures(grid_map, results, problem, out / "figures")
+    return markdown, out
