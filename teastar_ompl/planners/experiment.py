@@ -1,0 +1,85 @@
+"""Our planners' settings and per-run extras in an `ompl.tools.Benchmark`'s results.
+
+Python planners cannot declare OMPL parameters or progress properties, and the run properties
+a post-run event receives are a copy, so the extras reach the log another way: after
+``bench.benchmark(request)`` and before ``bench.saveResultsToFile(...)``, call::
+
+    record_extras(bench, planners)
+
+with the planner objects in the order they were added (``bench.addPlanner``). For each of our
+planners (anything with ``settings()`` and ``run_records``, i.e. `GridPlanner`s) it
+
+* adds the settings to the planner's common properties, which `ompl.tools.readBenchmarkLog`
+  stores in ``plannerConfigs.settings`` (as ``name = value;``), and
+* adds each run's extras (``grid expansions``, TEA*'s ``teastar mode``, ``teastar straight
+  length``, ``teastar switch x/y``, ``teastar <phase> time``, ...) to that run's properties,
+  which become columns of the ``runs`` table (``grid_expansions``, ``teastar_mode``, ...).
+
+OMPL's own planners (or None) in ``planners`` are skipped: their parameters are already there.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import ompl.tools as ot
+
+from teastar_ompl.errors import TeastarError
+
+
+def format_setting(value: Any) -> str:
+    """A setting as OMPL prints its parameters (booleans as 0 / 1)."""
+    if isinstance(value, bool):
+        return str(int(value))
+    return str(value)
+
+
+def record_extras(bench: ot.Benchmark, planners: Sequence[Any]) -> int:
+    """Write our planners' settings and per-run extras into ``bench``'s recorded results.
+
+    Args:
+        bench: a Benchmark whose ``benchmark()`` has run.
+        planners: the planners in the order they were added to ``bench``; entries without
+            ``settings()`` and ``run_records`` (OMPL's planners, None) are left alone.
+
+    Returns:
+        The number of runs that received extras.
+
+    Raises:
+        TeastarError: when ``planners`` does not match the recorded planners (count or name),
+            or one of ours has fewer run records than the benchmark has runs for it.
+    """
+    experiment = bench.getRecordedExperimentData()
+    recorded = experiment.planners
+    if len(recorded) != len(planners):
+        raise TeastarError(
+            f"the benchmark recorded {len(recorded)} planners, but {len(planners)} were given"
+        )
+    annotated = 0
+    for entry, planner in zip(recorded, planners, strict=True):
+        if not (hasattr(planner, "settings") and hasattr(planner, "run_records")):
+            continue
+        if not entry.name.endswith(planner.getName()):  # OMPL prefixes "geometric_"
+            raise TeastarError(
+                f"planner {planner.getName()!r} given where the benchmark has {entry.name!r}"
+            )
+        common = entry.common
+        for name, value in planner.settings().items():
+            common[name] = format_setting(value)
+        entry.common = common
+
+        runs = entry.runs
+        # The benchmark solves once per run, so its runs are the planner's last solves.
+        records = planner.run_records[len(planner.run_records) - len(runs) :]
+        if len(records) != len(runs):
+            raise TeastarError(
+                f"planner {entry.name!r} has {len(runs)} runs but only {len(records)} records"
+            )
+        for run, extras in zip(runs, records, strict=True):
+            for key, value in extras.items():
+                run[key] = value
+        entry.runs = runs
+        annotated += len(runs)
+    experiment.planners = recorded  # the experiment is the benchmark's own: this stores it
+    return annotated

@@ -1,0 +1,128 @@
+"""Pixel-exact validity checking for OMPL on a `GridMap`.
+
+`PixelValidityChecker` says a state is valid when it lies inside the map and in a free cell,
+exactly as `GridMap.world_to_cell` assigns points to cells. `PixelMotionValidator` checks a
+whole segment at once in the compiled supercover kernel: a motion is valid only if every cell
+the segment touches is free, corners included, so it never slips through a one-pixel diagonal
+wall, which OMPL's sampling `DiscreteMotionValidator` does.
+"""
+
+from __future__ import annotations
+
+import math
+
+import ompl.base as ob
+
+from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.planning import search_grid
+from teastar_ompl.search.line_of_sight import segment_clear
+
+
+class PixelValidityChecker(ob.StateValidityChecker):
+    """Valid = inside the map's extent (edges included) and in a free cell.
+
+    Args:
+        si: the SpaceInformation of a 2-D RealVectorStateSpace in the map's world frame.
+        grid_map: the map.
+
+    ``clearance`` is the distance to the nearest obstacle in world units, approximated from
+    the map's distance transform (see `clearance`), so OMPL's Benchmark fills its clearance
+    columns.
+    """
+
+    def __init__(self, si: ob.SpaceInformation, grid_map: GridMap) -> None:
+        super().__init__(si)
+        self.grid_map = grid_map
+        # isValid runs millions of times from C++: keep everything it needs in plain floats,
+        # ints and a bytes object (indexing bytes is several times faster than numpy's).
+        self._ox, self._oy = grid_map.origin
+        self._res = grid_map.resolution
+        self._w, self._h = grid_map.width, grid_map.height
+        self._x1 = grid_map.extent[2]
+        self._y1 = grid_map.extent[3]
+        self._blocked = grid_map.occupied.tobytes()
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
+        """The (col, row) holding world point (x, y), or None outside the map (or NaN)."""
+        if not (self._ox <= x <= self._x1 and self._oy <= y <= self._y1):
+            return None
+        col = math.floor((x - self._ox) / self._res)
+        up = math.floor((y - self._oy) / self._res)
+        # The top and right edges belong to the last cell, as in GridMap.world_to_cell.
+        if col >= self._w:
+            col = self._w - 1
+        if up >= self._h:
+            up = self._h - 1
+        return col, self._h - 1 - up
+
+    def isValid(self, state: ob.State) -> bool:
+        """Whether ``state`` is inside the map and in a free cell."""
+        cell = self.cell_of(state[0], state[1])
+        return cell is not None and not self._blocked[cell[1] * self._w + cell[0]]
+
+    def clearance(self, state: ob.State) -> float:
+        """Approximate distance (world units) from ``state`` to the nearest invalid state.
+
+        The distance transform gives the distance between the centres of the state's cell and
+        of the nearest obstacle cell; half a cell less is the distance to that cell's edge.
+        The map's border also bounds the clearance (beyond it states are invalid). 0 for an
+        invalid state.
+        """
+        x, y = state[0], state[1]
+        cell = self.cell_of(x, y)
+        if cell is None or self._blocked[cell[1] * self._w + cell[0]]:
+            return 0.0
+        field = self.grid_map.distance_field()
+        to_obstacle = float(field[cell[1], cell[0]]) - 0.5 * self._res
+        to_border = min(x - self._ox, self._x1 - x, y - self._oy, self._y1 - y)
+        return max(0.0, min(to_obstacle, to_border))
+
+
+class PixelMotionValidator(ob.MotionValidator):
+    """A segment is valid when every cell it touches is free (the conservative supercover
+    rule, checked in one compiled call), and both ends lie inside the map.
+
+    Args:
+        si: the SpaceInformation of a 2-D RealVectorStateSpace in the map's world frame.
+        grid_map: the map.
+
+    Only the two-argument ``checkMotion`` can be overridden from Python in the OMPL 2.0.1
+    bindings; planners calling the three-argument form (last valid state) reach OMPL's base.
+    """
+
+    def __init__(self, si: ob.SpaceInformation, grid_map: GridMap) -> None:
+        super().__init__(si)
+        self.grid_map = grid_map
+        grid = search_grid(grid_map)
+        self._blocked = grid.blocked
+        self._stride = grid.stride
+        self._w, self._h = grid.width, grid.height
+        self._ox, self._oy = grid_map.origin
+        self._inv = 1.0 / grid_map.resolution
+        self._y_top = float(grid.height)
+        # Load the compiled kernel now, not inside the first (timed) planning run.
+        segment_clear(self._blocked, self._stride, self._w, self._h, 0.0, 0.0, 0.0, 0.0)
+
+    def to_cells(self, x: float, y: float) -> tuple[float, float]:
+        """World (x, y) in cell units of the kernel: x along columns, y down the rows."""
+        return (x - self._ox) * self._inv, self._y_top - (y - self._oy) * self._inv
+
+    def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:
+        """Whether the straight segment from ``s1`` to ``s2`` touches only free cells."""
+        inv, ox, oy, top = self._inv, self._ox, self._oy, self._y_top
+        return segment_clear(
+            self._blocked,
+            self._stride,
+            self._w,
+            self._h,
+            (s1[0] - ox) * inv,
+            top - (s1[1] - oy) * inv,
+            (s2[0] - ox) * inv,
+            top - (s2[1] - oy) * inv,
+        )
+
+    def segment_clear(self, x0: float, y0: float, x1: float, y1: float) -> bool:
+        """The same check for world coordinates, without OMPL states."""
+        a = self.to_cells(x0, y0)
+        b = self.to_cells(x1, y1)
+        return bool(segment_clear(self._blocked, self._stride, self._w, self._h, *a, *b))
