@@ -153,6 +153,19 @@ def _cmd_scen(args: argparse.Namespace) -> int:
     return EXIT_OK if summary["solved"] == summary["scenarios"] else EXIT_NO_PATH
 
 
+# -- teastar reproduce ----------------------------------------------------------------------------
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from teastar_ompl.bench.reproduce import reproduce
+    from teastar_ompl.bundled import resolve
+
+    if args.runs < 1:
+        raise TeastarError(f"--runs must be at least 1, got {args.runs}")
+    markdown, out = reproduce(resolve(args.problem, "maps"), args.out, runs=args.runs)
+    print(markdown)
+    print(f"wrote {out / 'table2.csv'}, {out / 'table2.md'} and {out / 'figures'}/")
+    return EXIT_OK
+
+
 # -- parser ---------------------------------------------------------------------------------------
 def _add_kernel_options(p: argparse.ArgumentParser) -> None:
     from teastar_ompl.search.teastar_search import DEFAULT_PROXIMITY
@@ -203,6 +216,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--paths", type=Path, help="write one JSON line per scenario here")
     _add_kernel_options(p)
     p.set_defaults(run=_cmd_scen)
+
+    p = sub.add_parser("reproduce", help="the paper's Table 2 on the reconstructed arena")
+    p.add_argument(
+        "--problem",
+        default="paper-cases",
+        help="problem file (default: the bundled paper-cases.toml)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/reproduce"),
+        help="output folder (default: results/reproduce)",
+    )
+    p.add_argument("--runs", type=int, default=20, help="repeats per planner and case")
+    p.set_defaults(run=_cmd_reproduce)
     return parser
 
 

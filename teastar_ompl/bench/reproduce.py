@@ -23,11 +23,14 @@ from teastar_ompl.maps.grid import GridMap
 from teastar_ompl.planning import MapPlan, plan
 from teastar_ompl.search import warm_up
 
-#: The three planners of the table: label -> (kernel planner, kernel settings).
+#: The planners of the table: label -> (kernel planner, kernel settings). The paper's A*
+#: computes the heuristic of every node first; its TEA* computes it "just before the collision
+#: phase", i.e. for the A* part from S. The modern pair computes each heuristic lazily.
 PLANNERS: dict[str, tuple[str, dict[str, Any]]] = {
-    "teastar": ("teastar", {}),
-    "astar": ("astar", {"precompute_heuristic": True}),  # the paper's conventional A*
-    "modern": ("astar", {}),
+    "teastar": ("teastar", {"precompute_heuristic": True}),
+    "astar": ("astar", {"precompute_heuristic": True}),
+    "modern_teastar": ("teastar", {}),
+    "modern_astar": ("astar", {}),
 }
 #: The paper's claims, as (text, check on our rows).
 CLAIM_MAX_DECREASE = 94.6
@@ -81,20 +84,19 @@ def measure(problem: Problem, grid_map: GridMap, runs: int) -> list[CaseResult]:
 
 
 def table_rows(results: Sequence[CaseResult]) -> list[dict[str, Any]]:
-    """Rows of ``table2.csv``: ours against the paper-style A*, against the modern A*, and
-    the paper's own numbers."""
+    """Rows of ``table2.csv``: TEA* against the paper-style A*, the modern pair, and the
+    paper's own numbers."""
     rows = []
     for r in results:
         row: dict[str, Any] = {"case": r.case}
-        for prefix, base in (("", "astar"), ("modern_", "modern")):
+        for prefix in ("", "modern_"):
+            base, tea = f"{prefix}astar", f"{prefix}teastar"
             row[f"{prefix}astar_time_s"] = r.times[base]
             row[f"{prefix}astar_length_px"] = r.lengths[base]
-            row[f"{prefix}teastar_time_s"] = r.times["teastar"]
-            row[f"{prefix}teastar_length_px"] = r.lengths["teastar"]
-            row[f"{prefix}time_decrease_pct"] = pct_decrease(r.times[base], r.times["teastar"])
-            row[f"{prefix}length_increase_pct"] = -pct_decrease(
-                r.lengths[base], r.lengths["teastar"]
-            )
+            row[f"{prefix}teastar_time_s"] = r.times[tea]
+            row[f"{prefix}teastar_length_px"] = r.lengths[tea]
+            row[f"{prefix}time_decrease_pct"] = pct_decrease(r.times[base], r.times[tea])
+            row[f"{prefix}length_increase_pct"] = -pct_decrease(r.lengths[base], r.lengths[tea])
         p = r.paper
         if {"astar_time_s", "teastar_time_s", "astar_length_px", "teastar_length_px"} <= set(p):
             row.update(
@@ -116,7 +118,8 @@ def table_rows(results: Sequence[CaseResult]) -> list[dict[str, Any]]:
 def claims(rows: Sequence[dict[str, Any]]) -> list[str]:
     """Which of the paper's claims hold on this machine, against which baseline."""
     lines = []
-    for prefix, name in (("", "the paper's conventional A*"), ("modern_", "a modern A*")):
+    pairs = (("", "the paper's conventional A*"), ("modern_", "a modern (lazy-heuristic) A*"))
+    for prefix, name in pairs:
         dec = [row[f"{prefix}time_decrease_pct"] for row in rows]
         inc = [row[f"{prefix}length_increase_pct"] for row in rows]
         checks = [
@@ -146,22 +149,15 @@ def _fmt(value: Any) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
-def table_markdown(rows: Sequence[dict[str, Any]], problem: Problem, runs: int) -> str:
-    """Table 2 laid out like the paper's, ours beside the paper's, then the claims."""
-    unit = problem.length_unit or "world units"
-    head = (
-        "| Case | A* time (s) | A* length | TEA* time (s) | TEA* length | % less time "
-        "| % longer | modern A* time (s) | % less time vs modern | paper A* time (s) "
-        "| paper A* length | paper TEA* time (s) | paper TEA* length | paper % less time "
-        "| paper % longer |"
-    )
-    lines = [
-        f"Table 2 re-measured on the reconstructed arena ({problem.name}); median of {runs} "
-        f"runs; lengths in {unit}. A* is the paper's conventional A* (heuristic computed for "
-        "every node before searching); modern A* computes it lazily.",
-        "",
-        head,
-        "|" + "---|" * (head.count("|") - 1),
+def _table(rows: Sequence[dict[str, Any]], prefix: str) -> list[str]:
+    head = [
+        "Case",
+        "A* time (s)",
+        "A* length",
+        "TEA* time (s)",
+        "TEA* length",
+        "% decrease in time",
+        "% increase in length",
     ]
     keys = [
         "astar_time_s",
@@ -170,19 +166,36 @@ def table_markdown(rows: Sequence[dict[str, Any]], problem: Problem, runs: int) 
         "teastar_length_px",
         "time_decrease_pct",
         "length_increase_pct",
-        "modern_astar_time_s",
-        "modern_time_decrease_pct",
-        "paper_astar_time_s",
-        "paper_astar_length_px",
-        "paper_teastar_time_s",
-        "paper_teastar_length_px",
-        "paper_time_decrease_pct",
-        "paper_length_increase_pct",
     ]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in rows:
-        cells = [row["case"]] + [_fmt(row.get(k, "")) for k in keys]
+        cells = [row["case"]] + [_fmt(row.get(prefix + k, "")) for k in keys]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", *[f"- {c}" for c in claims(rows)], ""]
+    return lines
+
+
+def table_markdown(rows: Sequence[dict[str, Any]], problem: Problem, runs: int) -> str:
+    """Table 2 laid out like the paper's: ours (paper-style A*), the modern pair, the paper's
+    own; then which claims hold."""
+    unit = problem.length_unit or "world units"
+    lines = [
+        f"# Table 2 re-measured ({problem.name})",
+        "",
+        f"Median processing time of {runs} runs on this machine; path lengths in {unit}.",
+        "",
+        "## Ours: the paper's conventional A* (heuristic of every node first) against TEA* "
+        "(heuristic of the A* part computed once at S)",
+        "",
+        *_table(rows, ""),
+        "",
+        "## Ours: modern A* against TEA*, both computing heuristics lazily",
+        "",
+        *_table(rows, "modern_"),
+        "",
+    ]
+    if all("paper_astar_time_s" in row for row in rows):
+        lines += ["## The paper's Table 2 (MATLAB, Pentium B9600)", "", *_table(rows, "paper_"), ""]
+    lines += ["## The paper's claims on this machine", "", *[f"- {c}" for c in claims(rows)], ""]
     return "\n".join(lines)
 
 

@@ -1,0 +1,86 @@
+"""Planner-set files: which planners a benchmark compares, with which settings.
+
+A planner set is a TOML file (``planners/*.toml``) with one table per planner, keyed by the
+label the benchmark shows; ``type`` names the planner in the registry and every other key is a
+setting. One planner type may appear under several labels::
+
+    name = "paper"
+    [planners.TEAstar]
+    type = "TEAstar"
+    [planners.GridAstar-paper]
+    type = "GridAstar"
+    precompute_heuristic = true
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from teastar_ompl.bench.problems import read_toml
+from teastar_ompl.errors import ScenarioError, TeastarError
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """One planner of a set: its label, registry name and settings."""
+
+    label: str
+    type: str
+    settings: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class PlannerSet:
+    """The planners a benchmark compares, in file order."""
+
+    name: str
+    source: Path
+    planners: tuple[PlannerSpec, ...]
+
+    @property
+    def labels(self) -> list[str]:
+        """The planners' labels."""
+        return [p.label for p in self.planners]
+
+
+def load_planner_set(path: str | Path, check: bool = True) -> PlannerSet:
+    """Read a planner-set file. With ``check``, every planner is built once on a tiny map, so
+    an unknown planner or a bad setting is reported (one line naming the file) before any
+    benchmark starts."""
+    path = Path(path)
+    doc = read_toml(path)
+    unknown = sorted(set(doc) - {"name", "description", "planners"})
+    if unknown:
+        raise ScenarioError(f"{path}: unknown key(s) {', '.join(unknown)}")
+    table = doc.get("planners")
+    if not isinstance(table, dict) or not table:
+        raise ScenarioError(f"{path}: no planners (add [planners.LABEL] tables with a type)")
+    specs = []
+    for label, spec in table.items():
+        if not isinstance(spec, dict) or not isinstance(spec.get("type"), str):
+            raise ScenarioError(f'{path}: planner {label!r} needs type = "<registry name>"')
+        settings = {k: v for k, v in spec.items() if k != "type"}
+        specs.append(PlannerSpec(label, spec["type"], settings))
+    planner_set = PlannerSet(str(doc.get("name", path.stem)), path, tuple(specs))
+    if check:
+        check_planners(planner_set)
+    return planner_set
+
+
+def check_planners(planner_set: PlannerSet) -> None:
+    """Build each planner on a 4 x 4 map; ScenarioError naming the file and label on failure."""
+    import numpy as np
+
+    from teastar_ompl.maps.grid import GridMap
+    from teastar_ompl.planners import make_setup
+    from teastar_ompl.planners.registry import make_planner
+
+    ss = make_setup(GridMap.from_array(np.zeros((4, 4), dtype=bool)))
+    si = ss.getSpaceInformation()
+    for spec in planner_set.planners:
+        try:
+            make_planner(spec.type, si, **spec.settings)
+        except TeastarError as exc:
+            raise ScenarioError(f"{planner_set.source}: planner {spec.label!r}: {exc}") from None

@@ -1,0 +1,35 @@
+"""Where the bundled map/problem files (``maps/``) and planner sets (``planners/``) live.
+
+In a source checkout they are the repository's folders; an installed wheel carries them as
+the packages ``teastar_ompl.bundled_maps`` and ``teastar_ompl.bundled_planners``.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from pathlib import Path
+
+KINDS = ("maps", "planners")
+
+
+def bundled_dir(kind: str) -> Path:
+    """The folder of bundled ``maps`` or ``planners``."""
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    source = Path(__file__).resolve().parent.parent / kind
+    if source.is_dir():
+        return source
+    return Path(str(importlib.resources.files(f"teastar_ompl.bundled_{kind}")))
+
+
+def resolve(name: str | Path, kind: str, suffix: str = ".toml") -> Path:
+    """``name`` as given when it exists; otherwise the bundled file of that name (with or
+    without ``suffix``); otherwise ``name`` unchanged, for the caller to report missing."""
+    path = Path(name)
+    if path.exists() or path.parent != Path("."):
+        return path
+    folder = bundled_dir(kind)
+    for candidate in (folder / path.name, folder / f"{path.name}{suffix}"):
+        if candidate.is_file():
+            return candidate
+    return path
