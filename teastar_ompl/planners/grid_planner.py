@@ -36,6 +36,8 @@ from teastar_ompl.planning import cells_to_world, search_grid
 from teastar_ompl.search import SearchGrid, SearchResult, SearchStatus, warm_up
 
 Status = ob.PlannerStatus
+# Goal samples to try before INVALID_GOAL (a GoalState has one, a region many).
+_GOAL_ATTEMPTS = 100
 # Candidate cells for joining a point to the grid: its own cell, then the 8 around it.
 _AROUND = [(0, 0)] + [(dc, dr) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dc or dr]
 
@@ -268,7 +270,7 @@ class GridPlanner(ob.Planner):
         if not goal.hasType(ob.GOAL_SAMPLEABLE_REGION):
             ou.OMPL_ERROR(f"{self.NAME}: needs a goal it can sample (a GoalState, GoalStates...)")
             return Status.UNRECOGNIZED_GOAL_TYPE
-        goal_state = pis.nextGoal(ptc)  # a valid goal state (for GoalState: itself)
+        goal_state = self._next_goal(pis, ptc)
         if goal_state is None:
             return Status.INVALID_GOAL
         goal_xy = (float(goal_state[0]), float(goal_state[1]))
@@ -302,6 +304,17 @@ class GridPlanner(ob.Planner):
 
         waypoints = [start.xy, *map(tuple, cells_to_world(grid_map, result.waypoints)), goal_q.xy]
         return self._add_solution(pdef, si, goal, waypoints)
+
+    @staticmethod
+    def _next_goal(pis: ob.PlannerInputStates, ptc: ob.PlannerTerminationCondition) -> Any:
+        """A valid goal state, or None. ``nextGoal(ptc)`` would wait for the whole budget on
+        an invalid GoalState (it could sample again); the no-argument form samples once, so
+        ask a bounded number of times (a region's samples may be invalid)."""
+        for _ in range(_GOAL_ATTEMPTS):
+            state = pis.nextGoal()
+            if state is not None or ptc():
+                return state
+        return None
 
     def _join(
         self, grid: SearchGrid, grid_map: GridMap, xy: tuple[float, float], to_cell: bool
