@@ -321,7 +321,7 @@ def test_timed_out_search_resumes(planner_class: type) -> None:
     assert status.getStatus() == S.EXACT_SOLUTION
     assert len(expansions) > 5
     assert expansions == sorted(expansions) and expansions[1] > expansions[0]
-    fresh = GridAstar(ss.getSpaceInformation(), precompute_heuristic=False)
+    fresh = planner_class(ss.getSpaceInformation())
     ss.clear()
     ss.setPlanner(fresh)
     assert ss.solve(5.0).getStatus() == S.EXACT_SOLUTION
@@ -368,8 +368,9 @@ def test_default_settings(arena: og.SimpleSetup) -> None:
         "slice_expansions": 20000,
         "resolution": 0.0,
     }
-    assert astar.settings()["precompute_heuristic"] is True
+    assert astar.settings()["precompute_heuristic"] is False
     assert "proximity" not in astar.settings()
+    assert GridAstar(si, precompute_heuristic=True).precompute_heuristic is True
     del si, tea, astar
 
 
