@@ -23,6 +23,8 @@ from teastar_ompl.search.grid import (
     CTL_STAMP,
     CTL_START,
     CTL_STATUS,
+    DCOL,
+    DROW,
     SearchGrid,
 )
 from teastar_ompl.search.result import SearchResult, SearchStatus, not_found
@@ -43,9 +45,6 @@ RUNNING, FOUND, NO_PATH = (
     int(SearchStatus.NO_PATH),
 )
 
-# Moves: 4 orthogonal first, then 4 diagonal (column step, row step; rows grow downwards).
-DCOL = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
-DROW = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -155,7 +154,7 @@ def astar_begin(
 
 @njit(cache=True, nogil=True)
 def astar_run(
-    blocked,
+    moves,
     stride,
     g,
     stamp,
@@ -169,7 +168,11 @@ def astar_run(
     hfull,
     max_expansions,
 ):
-    """Expand up to ``max_expansions`` nodes; returns the status (also kept in ``ctl``)."""
+    """Expand up to ``max_expansions`` nodes; returns the status (also kept in ``ctl``).
+
+    ``moves`` holds each cell's legal moves as bits (see `SearchGrid.moves`), so the corner
+    rule costs one lookup an expansion rather than up to sixteen.
+    """
     if ctl[CTL_STATUS] != RUNNING:
         return ctl[CTL_STATUS]
     cur = np.uint32(ctl[CTL_STAMP])
@@ -196,16 +199,12 @@ def astar_run(
         uc = u % stride
         ur = u // stride
         gu = g[U(u)]
+        legal = moves[U(u)]
         for d in range(ndirs):
-            v = u + off[d]
-            if blocked[U(v)]:
+            if not (legal >> d) & 1:
                 continue
-            if d >= 4:
-                if blocked[U(u + DCOL[d])] or blocked[U(u + DROW[d] * stride)]:
-                    continue
-                ng = gu + SQRT2
-            else:
-                ng = gu + 1.0
+            v = u + off[d]
+            ng = gu + (SQRT2 if d >= 4 else 1.0)
             if stamp[U(v)] != cur:  # first seen in this search: a new heap entry
                 stamp[U(v)] = cur
                 i = size
@@ -226,17 +225,19 @@ def astar_run(
 
 @njit(cache=True, nogil=True)
 def extract_path(state, stride, start, goal):
-    """Flat indices of the path from ``start`` to ``goal``, following parent moves back."""
+    """The path from ``start`` to ``goal`` as an (n, 2) array of (col, row), following the
+    parent moves back from the goal."""
     off = DROW * stride + DCOL
     n = 1
     v = goal
     while v != start:
         v -= off[state[v] & PARENT_MASK]
         n += 1
-    out = np.empty(n, dtype=np.int64)
+    out = np.empty((n, 2), dtype=np.int64)
     v = goal
     for k in range(n - 1, -1, -1):
-        out[k] = v
+        out[k, 0] = v % stride - 1
+        out[k, 1] = v // stride - 1
         if k > 0:
             v -= off[state[v] & PARENT_MASK]
     return out
@@ -331,7 +332,7 @@ class AstarSearch:
         ws, grid = self._ws, self.grid
         t0 = time.perf_counter()
         status = astar_run(
-            grid.blocked,
+            grid.moves,
             grid.stride,
             ws.g,
             ws.stamp,
@@ -357,9 +358,7 @@ class AstarSearch:
             return not_found(self.expansions, self.time_s)
         if self._ws.owner is not self:
             raise RuntimeError("another search has started on this grid since this one")
-        flat = extract_path(self._ws.state, self.grid.stride, self._start, self._goal)
-        rows, cols = np.divmod(flat, self.grid.stride)
-        path = np.stack([cols - 1, rows - 1], axis=1)
+        path = extract_path(self._ws.state, self.grid.stride, self._start, self._goal)
         length = float(self._ws.g[self._goal])
         return SearchResult(True, path, length, self.expansions, self.time_s)
 

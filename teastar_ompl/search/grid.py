@@ -7,10 +7,35 @@ no bounds checks: cell (col c, row r) lives at flat index ``(r + 1) * stride + (
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 #: ``ctl`` slots shared by the A* kernels (an int64 array keeps kernel state between slices).
 CTL_STAMP, CTL_HEAP_SIZE, CTL_START, CTL_GOAL, CTL_STATUS, CTL_EXPANSIONS = range(6)
 CTL_SIZE = 6
+
+
+# Moves: 4 orthogonal first, then 4 diagonal (column step, row step; rows grow downwards).
+DCOL = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
+DROW = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
+
+
+@njit(cache=True, nogil=True)
+def legal_moves(blocked, stride):
+    """Each cell's legal moves as bits (bit d: move d of DCOL/DROW): the target is free and, for
+    a diagonal, both orthogonal cells it passes between are free (no corner cutting)."""
+    out = np.zeros(blocked.size, dtype=np.uint8)
+    for u in range(stride + 1, blocked.size - stride - 1):
+        if blocked[u]:
+            continue
+        bits = 0
+        for d in range(8):
+            if blocked[u + DROW[d] * stride + DCOL[d]]:
+                continue
+            if d >= 4 and (blocked[u + DCOL[d]] or blocked[u + DROW[d] * stride]):
+                continue
+            bits |= 1 << d
+        out[u] = bits
+    return out
 
 
 class Workspace:
@@ -18,7 +43,7 @@ class Workspace:
 
     A cell's entries are valid only where ``stamp`` equals the current search's stamp, so a new
     search costs nothing up front. Bytes per cell: g 8, stamp 4, state 1, heap position 4, heap
-    node 4, heap key 8 = 29, within the 32 the design allows.
+    node 4, heap key 8 = 29; with the grid's own 2 (blocked, moves), 31 of the 32 allowed.
     """
 
     __slots__ = ("ctl", "g", "heap_key", "heap_node", "heap_pos", "owner", "stamp", "state")
@@ -57,6 +82,10 @@ class SearchGrid:
 
     Args:
         occupied: H x W array, true = blocked; row 0 is the top row, as in `GridMap`.
+
+    Attributes:
+        blocked: the padded grid, flat (uint8, 1 = blocked).
+        moves: each cell's legal 8-connected moves as bits (bit d: move d of DCOL/DROW).
     """
 
     def __init__(self, occupied: np.ndarray) -> None:
@@ -68,6 +97,8 @@ class SearchGrid:
         padded = np.ones((self.height + 2, self.stride), dtype=np.uint8)
         padded[1:-1, 1:-1] = occ
         self.blocked = padded.ravel()
+        # Made here, not in the first search, so that no search's time includes it.
+        self.moves = legal_moves(self.blocked, self.stride)
         self._workspace: Workspace | None = None
 
     @property

@@ -13,6 +13,7 @@ import math
 import time
 
 import numpy as np
+from numba import njit
 
 from teastar_ompl.search.astar_search import AstarSearch
 from teastar_ompl.search.grid import SearchGrid
@@ -22,6 +23,21 @@ from teastar_ompl.search.result import SearchStatus, TeastarResult
 #: Default proximity threshold in cells. The paper names the check but no number; ten cells
 #: (a tenth of its 100 x 100 arena) sends none of its six cases to plain A*.
 DEFAULT_PROXIMITY = 10.0
+
+
+@njit(cache=True, nogil=True)
+def switch_index(blocked, stride, c0, r0, cells, n):
+    """The switching point: the last of the line's cells ``cells[:n]`` (flat indices, source
+    first) whose centre the segment from the source's centre still clears.
+
+    The cells before the obstacle are free, but the segment from the source to a cell's centre
+    is not the source-goal line itself, so it is checked again, walking back from the obstacle.
+    """
+    for k in range(n - 1, 0, -1):
+        v = cells[k]
+        if centres_clear(blocked, stride, c0, r0, v % stride - 1, v // stride - 1):
+            return k
+    return 0
 
 
 class TeastarSearch:
@@ -82,14 +98,7 @@ class TeastarSearch:
             self.mode, self.switch = "straight", goal
             return
 
-        # The cells before the obstacle are free, but the segment from the source to a cell's
-        # centre is not the source-goal line itself: walk back to the last one it clears.
-        s = grid.index(*start)
-        for k in range(n - 1, -1, -1):
-            c, r = grid.cell(cells[k])
-            if k == 0 or centres_clear(grid.blocked, grid.stride, *start, c, r):
-                s = int(cells[k])
-                break
+        s = int(cells[switch_index(grid.blocked, grid.stride, *start, cells, n)])
         self.mode, self.switch = "switched", grid.cell(s)
         t3 = time.perf_counter()
         self.phase_times["collision"] = t3 - t2
