@@ -10,12 +10,27 @@ wall, which OMPL's sampling `DiscreteMotionValidator` does.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
+import numba
 import ompl.base as ob
 
 from teastar_ompl.maps.grid import GridMap
 from teastar_ompl.planning import search_grid
 from teastar_ompl.search.line_of_sight import segment_clear
+
+
+def compiled_entry(dispatcher: Any, *args: Any) -> Callable[..., Any]:
+    """``dispatcher`` compiled for the types of ``args``, as a function that skips numba's
+    per-call type dispatch (about 40 % of a motion check from OMPL); the dispatcher itself
+    should numba's internals change. Call it only with arguments of those same types."""
+    dispatcher(*args)  # compile, or load from the cache, for these types
+    try:
+        signature = tuple(numba.typeof(a) for a in args)
+        return dispatcher.overloads[signature].entry_point
+    except (AttributeError, KeyError, TypeError):
+        return dispatcher
 
 
 class PixelValidityChecker(ob.StateValidityChecker):
@@ -100,8 +115,11 @@ class PixelMotionValidator(ob.MotionValidator):
         self._ox, self._oy = grid_map.origin
         self._inv = 1.0 / grid_map.resolution
         self._y_top = float(grid.height)
-        # Load the compiled kernel now, not inside the first (timed) planning run.
-        segment_clear(self._blocked, self._stride, self._w, self._h, 0.0, 0.0, 0.0, 0.0)
+        # Loaded now, not inside the first (timed) planning run; always called with these
+        # argument types (uint8 array, three ints, four floats).
+        self._segment_clear = compiled_entry(
+            segment_clear, self._blocked, self._stride, self._w, self._h, 0.0, 0.0, 0.0, 0.0
+        )
 
     def to_cells(self, x: float, y: float) -> tuple[float, float]:
         """World (x, y) in cell units of the kernel: x along columns, y down the rows."""
@@ -110,7 +128,7 @@ class PixelMotionValidator(ob.MotionValidator):
     def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:
         """Whether the straight segment from ``s1`` to ``s2`` touches only free cells."""
         inv, ox, oy, top = self._inv, self._ox, self._oy, self._y_top
-        return segment_clear(
+        return self._segment_clear(
             self._blocked,
             self._stride,
             self._w,
@@ -125,4 +143,4 @@ class PixelMotionValidator(ob.MotionValidator):
         """The same check for world coordinates, without OMPL states."""
         a = self.to_cells(x0, y0)
         b = self.to_cells(x1, y1)
-        return bool(segment_clear(self._blocked, self._stride, self._w, self._h, *a, *b))
+        return bool(self._segment_clear(self._blocked, self._stride, self._w, self._h, *a, *b))
