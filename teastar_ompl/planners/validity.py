@@ -9,7 +9,6 @@ wall, which OMPL's sampling `DiscreteMotionValidator` does.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Any
 
@@ -48,32 +47,45 @@ class PixelValidityChecker(ob.StateValidityChecker):
     def __init__(self, si: ob.SpaceInformation, grid_map: GridMap) -> None:
         super().__init__(si)
         self.grid_map = grid_map
-        # isValid runs millions of times from C++: keep everything it needs in plain floats,
-        # ints and a bytes object (indexing bytes is several times faster than numpy's).
-        self._ox, self._oy = grid_map.origin
-        self._res = grid_map.resolution
-        self._w, self._h = grid_map.width, grid_map.height
-        self._x1 = grid_map.extent[2]
-        self._y1 = grid_map.extent[3]
-        self._blocked = grid_map.occupied.tobytes()
+        x0, y0, x1, y1 = grid_map.extent
+        # isValid runs millions of times from C++: one tuple holds what it needs, and the
+        # cells are a bytes object (indexing bytes is several times faster than numpy), its
+        # rows bottom-up so that the row index is the count of cells up from the origin.
+        self._frame = (
+            x0,
+            y0,
+            x1,
+            y1,
+            grid_map.resolution,
+            grid_map.width,
+            grid_map.height,
+            grid_map.occupied[::-1].tobytes(),
+        )
 
     def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
-        """The (col, row) holding world point (x, y), or None outside the map (or NaN)."""
-        if not (self._ox <= x <= self._x1 and self._oy <= y <= self._y1):
+        """The (col, row) holding world point (x, y), or None outside the map (or NaN);
+        the same cell as `GridMap.world_to_cell`."""
+        x0, y0, x1, y1, res, w, h, _ = self._frame
+        if not (x0 <= x <= x1 and y0 <= y <= y1):
             return None
-        col = math.floor((x - self._ox) / self._res)
-        up = math.floor((y - self._oy) / self._res)
-        # The top and right edges belong to the last cell, as in GridMap.world_to_cell.
-        if col >= self._w:
-            col = self._w - 1
-        if up >= self._h:
-            up = self._h - 1
-        return col, self._h - 1 - up
+        # int() is floor here (never negative). The top and right edges belong to the last
+        # cell, as in GridMap.world_to_cell.
+        return min(int((x - x0) / res), w - 1), h - 1 - min(int((y - y0) / res), h - 1)
 
     def isValid(self, state: ob.State) -> bool:
         """Whether ``state`` is inside the map and in a free cell."""
-        cell = self.cell_of(state[0], state[1])
-        return cell is not None and not self._blocked[cell[1] * self._w + cell[0]]
+        x0, y0, x1, y1, res, w, h, blocked = self._frame
+        x = state[0]
+        y = state[1]
+        if not (x0 <= x <= x1 and y0 <= y <= y1):
+            return False
+        col = int((x - x0) / res)
+        up = int((y - y0) / res)
+        if col >= w:
+            col = w - 1
+        if up >= h:
+            up = h - 1
+        return not blocked[up * w + col]
 
     def clearance(self, state: ob.State) -> float:
         """Approximate distance (world units) from ``state`` to the nearest invalid state.
@@ -85,11 +97,11 @@ class PixelValidityChecker(ob.StateValidityChecker):
         """
         x, y = state[0], state[1]
         cell = self.cell_of(x, y)
-        if cell is None or self._blocked[cell[1] * self._w + cell[0]]:
+        if cell is None or self.grid_map.occupied[cell[1], cell[0]]:
             return 0.0
-        field = self.grid_map.distance_field()
-        to_obstacle = float(field[cell[1], cell[0]]) - 0.5 * self._res
-        to_border = min(x - self._ox, self._x1 - x, y - self._oy, self._y1 - y)
+        x0, y0, x1, y1, res, *_ = self._frame
+        to_obstacle = float(self.grid_map.distance_field()[cell[1], cell[0]]) - 0.5 * res
+        to_border = min(x - x0, x1 - x, y - y0, y1 - y)
         return max(0.0, min(to_obstacle, to_border))
 
 
