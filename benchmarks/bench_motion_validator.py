@@ -99,12 +99,18 @@ def _free(grid_map: GridMap, points: np.ndarray) -> np.ndarray:
     return ~grid_map.occupied[rows, cols]
 
 
-def random_motions(
-    grid_map: GridMap, n: int, rng: np.random.Generator, end_free: bool
-) -> np.ndarray:
-    """(n, 4) world x0, y0, x1, y1: the start on a free cell, the end in bounds (on a free
-    cell too if ``end_free``), the length uniform in [0, 20 % of the diagonal] (RRTConnect's
-    default range)."""
+#: Motion sets: which motions a planner asks about.
+MOTION_KINDS = {
+    "valid": "valid motions (the validator must walk the whole segment)",
+    "free ends": "both ends on free cells (what PRM and path simplification ask)",
+    "any end": "the end anywhere (what RRT-style extensions toward uniform samples ask)",
+}
+
+
+def random_motions(grid_map: GridMap, n: int, rng: np.random.Generator, kind: str) -> np.ndarray:
+    """(n, 4) world x0, y0, x1, y1 of one of the `MOTION_KINDS`: the start on a free cell,
+    the end in bounds (on a free cell for "free ends"; the whole segment clear for "valid"),
+    the length uniform in [0, 20 % of the diagonal] (RRTConnect's default range)."""
     x0, y0, x1, y1 = grid_map.extent
     reach = 0.2 * math.hypot(x1 - x0, y1 - y0)
     out = np.empty((0, 4))
@@ -116,28 +122,38 @@ def random_motions(
         end = start + length[:, None] * np.stack([np.cos(angle), np.sin(angle)], axis=1)
         keep = (end[:, 0] > x0) & (end[:, 0] < x1) & (end[:, 1] > y0) & (end[:, 1] < y1)
         keep &= _free(grid_map, start)
-        if end_free:
+        if kind != "any end":
             keep[keep] &= _free(grid_map, end[keep])
-        out = np.concatenate([out, np.concatenate([start, end], axis=1)[keep]])
+        batch = np.concatenate([start, end], axis=1)[keep]
+        if kind == "valid":
+            batch = batch[exact_validity(grid_map, batch)]
+        out = np.concatenate([out, batch])
     return out[:n]
 
 
 def exact_validity(grid_map: GridMap, motions: np.ndarray) -> np.ndarray:
     """Whether each segment touches no blocked cell (closed squares), by shapely."""
-    rows, cols = np.nonzero(grid_map.occupied)
-    res, (ox, oy) = grid_map.resolution, grid_map.origin
-    boxes = shapely.box(
-        ox + res * cols,
-        oy + res * (grid_map.height - rows - 1),
-        ox + res * (cols + 1),
-        oy + res * (grid_map.height - rows),
-    )
-    tree = shapely.STRtree(boxes)
+    tree = _blocked_tree(grid_map)
     lines = shapely.linestrings(motions.reshape(-1, 2, 2))
     hit = tree.query(lines, predicate="intersects")[0]
     valid = np.ones(len(motions), dtype=bool)
     valid[hit] = False
     return valid
+
+
+def _blocked_tree(grid_map: GridMap) -> shapely.STRtree:
+    cached = _TREES.get(id(grid_map))
+    if cached is None:
+        rows, cols = np.nonzero(grid_map.occupied)
+        res, (ox, oy), h = grid_map.resolution, grid_map.origin, grid_map.height
+        boxes = shapely.box(
+            ox + res * cols, oy + res * (h - rows - 1), ox + res * (cols + 1), oy + res * (h - rows)
+        )
+        cached = _TREES[id(grid_map)] = shapely.STRtree(boxes)
+    return cached
+
+
+_TREES: dict[int, shapely.STRtree] = {}
 
 
 @dataclass
@@ -250,16 +266,10 @@ def fmt_rate(x: float) -> str:
     return f"{x / 1e6:.3g} M" if x >= 1e6 else f"{x / 1e3:.3g} k"
 
 
-MOTION_KINDS = {
-    True: "both ends on free cells (what PRM and path simplification check)",
-    False: "end anywhere (what RRT-style extensions toward uniform samples check)",
-}
-
-
 def motion_table(
     name: str,
     grid_map: GridMap,
-    end_free: bool,
+    kind: str,
     n: int,
     results: list[MotionResult],
     truth: np.ndarray,
@@ -267,7 +277,7 @@ def motion_table(
     ours = results[0]
     lines = [
         f"**{name}** ({grid_map.width}x{grid_map.height}, {int(grid_map.occupied.sum()):,} "
-        f"blocked cells), {MOTION_KINDS[end_free]}: {n:,} motions, {int(truth.sum()):,} "
+        f"blocked cells), {MOTION_KINDS[kind]}: {n:,} motions, {int(truth.sum()):,} "
         "valid by the exact reference.",
         "",
         "| validator | us / check | checks / s | net of loop: us / check | net checks / s "
@@ -372,17 +382,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     out.append("### Motion checks\n")
     for name in args.maps:
         grid_map = GridMap.load(map_path(name, args.data))
-        for end_free in (True, False):
-            motions = random_motions(grid_map, args.motions, rng, end_free)
+        for kind in MOTION_KINDS:
+            motions = random_motions(grid_map, args.motions, rng, kind)
             truth = exact_validity(grid_map, motions)
             results = time_motions(grid_map, motions, args.repeats)
-            out += motion_table(name, grid_map, end_free, len(motions), results, truth)
+            out += motion_table(name, grid_map, kind, len(motions), results, truth)
             out.append("")
             print("\n".join(out[-10:]), flush=True)
 
-    if args.planner_maps and args.planners:
+    planner_maps = args.planner_maps if args.planners else []
+    if planner_maps:
         out.append("### Time to first solution\n")
-    for name in args.planner_maps:
+    for name in planner_maps:
         path = map_path(name, args.data)
         grid_map = GridMap.load(path)
         scenarios = sample_scenarios(read_scenarios(f"{path}.scen"), args.queries)

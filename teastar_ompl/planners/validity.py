@@ -121,38 +121,51 @@ class PixelMotionValidator(ob.MotionValidator):
         super().__init__(si)
         self.grid_map = grid_map
         grid = search_grid(grid_map)
-        self._blocked = grid.blocked
-        self._stride = grid.stride
-        self._w, self._h = grid.width, grid.height
-        self._ox, self._oy = grid_map.origin
-        self._inv = 1.0 / grid_map.resolution
-        self._y_top = float(grid.height)
-        # Loaded now, not inside the first (timed) planning run; always called with these
+        # Loaded now, not inside the first (timed) planning run, and always called with these
         # argument types (uint8 array, three ints, four floats).
-        self._segment_clear = compiled_entry(
-            segment_clear, self._blocked, self._stride, self._w, self._h, 0.0, 0.0, 0.0, 0.0
+        kernel = compiled_entry(
+            segment_clear, grid.blocked, grid.stride, grid.width, grid.height, 0.0, 0.0, 0.0, 0.0
+        )
+        # checkMotion reads everything from one tuple: an attribute lookup costs about as much
+        # as a short segment's walk.
+        self._call = (
+            kernel,
+            grid.blocked,
+            grid.stride,
+            grid.width,
+            grid.height,
+            grid_map.origin[0],
+            grid_map.origin[1],
+            grid_map.resolution,
+            float(grid.height),
         )
 
     def to_cells(self, x: float, y: float) -> tuple[float, float]:
         """World (x, y) in cell units of the kernel: x along columns, y down the rows."""
-        return (x - self._ox) * self._inv, self._y_top - (y - self._oy) * self._inv
+        _, _, _, _, _, ox, oy, res, top = self._call
+        return (x - ox) / res, top - (y - oy) / res
 
     def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:
         """Whether the straight segment from ``s1`` to ``s2`` touches only free cells."""
-        inv, ox, oy, top = self._inv, self._ox, self._oy, self._y_top
-        return self._segment_clear(
-            self._blocked,
-            self._stride,
-            self._w,
-            self._h,
-            (s1[0] - ox) * inv,
-            top - (s1[1] - oy) * inv,
-            (s2[0] - ox) * inv,
-            top - (s2[1] - oy) * inv,
+        kernel, blocked, stride, w, h, ox, oy, res, top = self._call
+        # Divide (not multiply by 1 / res): the same rounding as GridMap.world_to_cell, so
+        # the walk starts in the state checker's cell. (One exception: a point exactly on a
+        # horizontal cell edge is in the cell above for the checker and below for the walk;
+        # under the supercover rule such a point touches both.)
+        return kernel(
+            blocked,
+            stride,
+            w,
+            h,
+            (s1[0] - ox) / res,
+            top - (s1[1] - oy) / res,
+            (s2[0] - ox) / res,
+            top - (s2[1] - oy) / res,
         )
 
     def segment_clear(self, x0: float, y0: float, x1: float, y1: float) -> bool:
         """The same check for world coordinates, without OMPL states."""
-        a = self.to_cells(x0, y0)
-        b = self.to_cells(x1, y1)
-        return bool(self._segment_clear(self._blocked, self._stride, self._w, self._h, *a, *b))
+        kernel, blocked, stride, w, h, *_ = self._call
+        a = self.to_cells(float(x0), float(y0))
+        b = self.to_cells(float(x1), float(y1))
+        return bool(kernel(blocked, stride, w, h, *a, *b))
