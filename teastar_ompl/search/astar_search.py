@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -44,7 +45,6 @@ RUNNING, FOUND, NO_PATH = (
     int(SearchStatus.FOUND),
     int(SearchStatus.NO_PATH),
 )
-
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -277,10 +277,8 @@ class AstarSearch:
         weight: float = 1.0,
         precompute_heuristic: bool = False,
     ) -> None:
-        for name, cell in (("start", start), ("goal", goal)):
-            if not grid.is_free(*cell):
-                where = "outside the grid" if not grid.contains(*cell) else "on an obstacle"
-                raise ValueError(f"{name} cell {tuple(cell)} is {where}")
+        grid.require_free("start", start)
+        grid.require_free("goal", goal)
         if not (math.isfinite(weight) and weight >= 1.0):
             raise ValueError(f"heuristic weight must be a number >= 1, got {weight}")
         t0 = time.perf_counter()
@@ -364,22 +362,10 @@ class AstarSearch:
 
 
 def astar(
-    grid: SearchGrid,
-    start: tuple[int, int],
-    goal: tuple[int, int],
-    *,
-    connectivity: int = 8,
-    weight: float = 1.0,
-    precompute_heuristic: bool = False,
+    grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int], **settings: Any
 ) -> SearchResult:
-    """Plan from ``start`` to ``goal`` with A*; see `AstarSearch` for the settings."""
-    search = AstarSearch(
-        grid,
-        start,
-        goal,
-        connectivity=connectivity,
-        weight=weight,
-        precompute_heuristic=precompute_heuristic,
-    )
+    """Plan from ``start`` to ``goal`` with A*; ``settings`` as for `AstarSearch`
+    (connectivity, weight, precompute_heuristic)."""
+    search = AstarSearch(grid, start, goal, **settings)
     search.step()
     return search.result()

@@ -124,3 +124,9 @@ class SearchGrid:
     def is_free(self, col: int, row: int) -> bool:
         """Whether (col, row) is inside the grid and not blocked."""
         return self.contains(col, row) and not self.blocked[self.index(col, row)]
+
+    def require_free(self, name: str, cell: tuple[int, int]) -> None:
+        """ValueError naming ``name`` unless ``cell`` is inside the grid and free."""
+        if not self.is_free(*cell):
+            where = "outside the grid" if not self.contains(*cell) else "on an obstacle"
+            raise ValueError(f"{name} cell {tuple(cell)} is {where}")

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -66,10 +67,8 @@ class TeastarSearch:
         if not (proximity >= 0 and math.isfinite(proximity)):
             raise ValueError(f"proximity threshold must be a number >= 0, got {proximity}")
         start, goal = (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1]))
-        for name, cell in (("start", start), ("goal", goal)):
-            if not grid.is_free(*cell):
-                where = "outside the grid" if not grid.contains(*cell) else "on an obstacle"
-                raise ValueError(f"{name} cell {cell} is {where}")
+        grid.require_free("start", start)
+        grid.require_free("goal", goal)
         self.grid, self.start, self.goal = grid, start, goal
         self.phase_times = {"proximity": 0.0, "projection": 0.0, "collision": 0.0, "astar": 0.0}
         self.switch: tuple[int, int] | None = None
@@ -147,24 +146,10 @@ class TeastarSearch:
 
 
 def teastar(
-    grid: SearchGrid,
-    start: tuple[int, int],
-    goal: tuple[int, int],
-    *,
-    proximity: float = DEFAULT_PROXIMITY,
-    connectivity: int = 8,
-    weight: float = 1.0,
-    precompute_heuristic: bool = False,
+    grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int], **settings: Any
 ) -> TeastarResult:
-    """Plan from ``start`` to ``goal`` with TEA*; see `TeastarSearch` for the settings."""
-    search = TeastarSearch(
-        grid,
-        start,
-        goal,
-        proximity=proximity,
-        connectivity=connectivity,
-        weight=weight,
-        precompute_heuristic=precompute_heuristic,
-    )
+    """Plan from ``start`` to ``goal`` with TEA*; ``settings`` as for `TeastarSearch`
+    (proximity, connectivity, weight, precompute_heuristic)."""
+    search = TeastarSearch(grid, start, goal, **settings)
     search.step()
     return search.result()
