@@ -126,9 +126,33 @@ def random_motions(grid_map: GridMap, n: int, rng: np.random.Generator, kind: st
             keep[keep] &= _free(grid_map, end[keep])
         batch = np.concatenate([start, end], axis=1)[keep]
         if kind == "valid":
+            batch = _shorten_to_clear(grid_map, batch, rng)
             batch = batch[exact_validity(grid_map, batch)]
         out = np.concatenate([out, batch])
     return out[:n]
+
+
+def _shorten_to_clear(
+    grid_map: GridMap, motions: np.ndarray, rng: np.random.Generator
+) -> np.ndarray:
+    """Each motion cut to a length uniform in [0, its distance to the first blocked cell],
+    so valid motions come in all lengths (drawn whole, they would nearly all be short)."""
+    tree = _blocked_tree(grid_map)
+    starts = shapely.points(motions[:, :2])
+    lines = shapely.linestrings(motions.reshape(-1, 2, 2))
+    line_idx, box_idx = tree.query(lines, predicate="intersects")
+    entry = shapely.distance(
+        starts[line_idx], shapely.intersection(lines[line_idx], tree.geometries[box_idx])
+    )
+    length = np.hypot(*(motions[:, 2:] - motions[:, :2]).T)
+    first = length.copy()
+    np.minimum.at(first, line_idx, entry)
+    scale = rng.uniform(0, 1, len(motions)) * np.divide(
+        first, length, out=np.zeros_like(first), where=length > 0
+    )
+    cut = motions.copy()
+    cut[:, 2:] = motions[:, :2] + scale[:, None] * (motions[:, 2:] - motions[:, :2])
+    return cut
 
 
 def exact_validity(grid_map: GridMap, motions: np.ndarray) -> np.ndarray:
