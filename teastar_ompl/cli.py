@@ -166,6 +166,93 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+# -- teastar bench --------------------------------------------------------------------------------
+EXIT_PARTIAL = 1  # some experiments failed: the results are there, but incomplete
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from teastar_ompl.bench.planner_sets import load_planner_set
+    from teastar_ompl.bench.problems import load_problem
+    from teastar_ompl.bench.runner import run_bench
+    from teastar_ompl.bench.summary import DEFAULT_BASELINE
+    from teastar_ompl.bundled import resolve
+
+    problem_path = resolve(args.problem, "maps")
+    if args.sample is not None and problem_path.suffix.lower() != ".scen":
+        raise TeastarError(f"{problem_path}: --sample applies to a Moving AI .scen problem")
+    problem = load_problem(problem_path, sample=args.sample)
+    planner_set = load_planner_set(resolve(args.planners, "planners"))
+    baseline = args.baseline or DEFAULT_BASELINE
+    if args.baseline and baseline not in planner_set.labels:
+        raise TeastarError(
+            f"{planner_set.source}: no planner labelled {baseline!r} for --baseline; "
+            f"labels are {', '.join(planner_set.labels)}"
+        )
+    out = args.out or Path("results") / "bench" / problem.name
+    outcome = run_bench(
+        problem,
+        planner_set,
+        out,
+        runs=args.runs,
+        time_limit=args.time,
+        seed=args.seed,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        progress=not args.quiet,
+    )
+    for case, error in outcome.failed.items():
+        print(f"teastar bench: experiment {case!r} failed: {error}", file=sys.stderr)
+    if outcome.db is None:
+        print("teastar bench: no experiment finished; nothing to summarise", file=sys.stderr)
+        return EXIT_PARTIAL
+    _report(args, problem, planner_set, outcome, baseline)
+    return EXIT_PARTIAL if outcome.failed else EXIT_OK
+
+
+def _report(
+    args: argparse.Namespace, problem: Any, planner_set: Any, outcome: Any, baseline: str
+) -> None:
+    """summary.csv, summary.md and plots/ from the merged database; a few lines on stdout."""
+    from teastar_ompl.bench.plots import draw_plots
+    from teastar_ompl.bench.summary import write_summary
+
+    out = outcome.out
+    _, md_path, _ = write_summary(
+        outcome.db,
+        out,
+        baseline=baseline,
+        length_scale=problem.length_scale,
+        length_unit=problem.length_unit,
+        title=f"{problem.name}: {planner_set.name} planners",
+    )
+    if not args.no_plots:
+        draw_plots(
+            outcome.db,
+            out,
+            problem.load_map(),
+            length_scale=problem.length_scale,
+            unit=problem.length_unit,
+        )
+    if not args.quiet:
+        print(md_path.read_text())
+    print(
+        f"{len(outcome.ran)} experiments run, {len(outcome.skipped)} already finished, "
+        f"{len(outcome.failed)} failed; seed {outcome.seed} (--seed {outcome.seed} reproduces)"
+    )
+    plots = "" if args.no_plots else f" and {out / 'plots'}/"
+    print(f"wrote {outcome.db}, {out / 'summary.csv'}, {md_path}{plots}")
+
+
+# -- teastar arena --------------------------------------------------------------------------------
+def _cmd_arena(args: argparse.Namespace) -> int:
+    from teastar_ompl.bench.arena import HOST, find_database, serve
+
+    db = find_database(args.dir)
+    print(f"Planner Arena on http://{HOST}:{args.port}/ serving {db} (Ctrl-C stops)", flush=True)
+    serve(db, port=args.port)
+    return EXIT_OK
+
+
 # -- parser ---------------------------------------------------------------------------------------
 def _add_kernel_options(p: argparse.ArgumentParser) -> None:
     from teastar_ompl.search.teastar_search import DEFAULT_PROXIMITY
@@ -231,6 +318,32 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--runs", type=int, default=20, help="repeats per planner and case")
     p.set_defaults(run=_cmd_reproduce)
+
+    p = sub.add_parser("bench", help="OMPL benchmark: every planner of a set on every case")
+    p.add_argument("problem", help="problem .toml, a Moving AI .scen, or a bundled problem's name")
+    p.add_argument(
+        "--planners", required=True, help="planner-set .toml or a bundled set's name (paper, all)"
+    )
+    p.add_argument("--runs", type=int, help="runs per planner and case (default: the problem's)")
+    p.add_argument("--time", type=float, help="seconds per run (default: the problem's)")
+    p.add_argument(
+        "--out", type=Path, help="output folder (default: results/bench/<problem>); rerun to resume"
+    )
+    p.add_argument("--workers", type=int, default=1, help="run experiments in N processes")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask distributed scheduler")
+    p.add_argument("--seed", type=int, help="base random seed (default: random, recorded)")
+    p.add_argument("--sample", type=int, help=".scen: K scenarios spread over its buckets")
+    p.add_argument(
+        "--baseline", help="planner label the summary compares against (default: GridAstar)"
+    )
+    p.add_argument("--no-plots", action="store_true", help="skip plots/ (summary only)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
+    p.set_defaults(run=_cmd_bench)
+
+    p = sub.add_parser("arena", help="serve a benchmark database in Planner Arena (loopback)")
+    p.add_argument("dir", type=Path, help="a teastar bench output folder, or a benchmark .db")
+    p.add_argument("--port", type=int, default=8888, help="port on 127.0.0.1 (default: 8888)")
+    p.set_defaults(run=_cmd_arena)
     return parser
 
 

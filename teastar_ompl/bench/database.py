@@ -1,0 +1,121 @@
+"""The benchmark database: every experiment's OMPL log merged into one Planner Arena SQLite file.
+
+`build_database` rebuilds ``benchmark.db`` from all logs each time (a resumed run adds its new
+experiments this way): the database is built in a temporary file beside it and renamed over
+it, so an interrupted merge leaves the previous database whole. The read helpers give the
+rows the summary and plots need, with our planners' labels (OMPL's ``geometric_`` prefix
+dropped, as Planner Arena shows them).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import sqlite3
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from teastar_ompl.errors import TeastarError
+from teastar_ompl.files import write_atomically
+
+DB_NAME = "benchmark.db"
+_PREFIXES = ("geometric_", "control_")
+
+
+def planner_label(name: str) -> str:
+    """A planner's label from its database name (``geometric_TEAstar`` -> ``TEAstar``)."""
+    for prefix in _PREFIXES:
+        if name.startswith(prefix):
+            return name[len(prefix) :]
+    return name
+
+
+def build_database(logs: Sequence[Path], db: Path) -> Path:
+    """Merge ``logs`` (OMPL Benchmark logs, in this order) into the Planner Arena database
+    ``db``, replacing it whole; returns ``db``."""
+    import ompl.tools as ot
+
+    if not logs:
+        raise TeastarError(f"{db}: no finished experiment to put in the database")
+
+    def write(tmp: Path) -> None:
+        with contextlib.redirect_stdout(io.StringIO()):  # it prints a line per log and planner
+            ot.readBenchmarkLog(str(tmp), [str(log) for log in logs], False)
+            ot.computeViews(str(tmp), False)
+
+    return write_atomically(db, write)
+
+
+@dataclass(frozen=True)
+class RunRow:
+    """One run of one planner in one experiment."""
+
+    experiment: str
+    planner: str
+    status: str
+    solved: bool
+    time: float
+    length: float | None
+
+
+def _connect(db: Path) -> contextlib.closing[sqlite3.Connection]:
+    if not Path(db).is_file():
+        raise TeastarError(f"{db}: no such database")
+    return contextlib.closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True))
+
+
+def read_runs(db: Path) -> list[RunRow]:
+    """Every run, in experiment, planner and run order, with its status as OMPL words it
+    (``Exact solution``, ``Crash``, ...)."""
+    sql = """
+        SELECT experiments.name, plannerConfigs.name, COALESCE(enums.description, runs.status),
+               runs.solved, runs.time, runs.solution_length
+        FROM runs
+        JOIN experiments ON runs.experimentid = experiments.id
+        JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id
+        LEFT JOIN enums ON enums.name = 'status' AND enums.value = runs.status
+        ORDER BY experiments.id, runs.plannerid, runs.id
+    """
+    with _connect(db) as conn:
+        rows = conn.execute(sql).fetchall()
+    return [
+        RunRow(
+            experiment=exp,
+            planner=planner_label(name),
+            status=str(status),
+            solved=bool(solved),
+            time=float(time),
+            length=float(length) if solved and length is not None else None,
+        )
+        for exp, name, status, solved, time, length in rows
+    ]
+
+
+def read_experiments(db: Path) -> list[dict[str, object]]:
+    """Every experiment's row (name, limits, seed, our parameters ...), in database order."""
+    with _connect(db) as conn:
+        conn.row_factory = sqlite3.Row
+        return [dict(row) for row in conn.execute("SELECT * FROM experiments ORDER BY id")]
+
+
+def read_planners(db: Path) -> list[str]:
+    """The planners' labels, in the order they first appear."""
+    with _connect(db) as conn:
+        names = [r[0] for r in conn.execute("SELECT name FROM plannerConfigs ORDER BY id")]
+    labels: list[str] = []
+    for name in names:
+        if planner_label(name) not in labels:
+            labels.append(planner_label(name))
+    return labels
+
+
+__all__ = [
+    "DB_NAME",
+    "RunRow",
+    "build_database",
+    "planner_label",
+    "read_experiments",
+    "read_planners",
+    "read_runs",
+]

@@ -1,0 +1,178 @@
+"""Benchmark figures in ``DIR/plots/``: box plots of time and path length per case, success
+rates, and per case each planner's median-length path over the map.
+
+The paths are the benchmark's own: `runner.run_experiment` copies each exact solution in a
+post-run event and keeps, per planner, the run of median length (``logs/<case>.paths.json``);
+no planner is run again for the pictures.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only: no display on build machines or CI
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from teastar_ompl.bench.database import RunRow, read_runs
+from teastar_ompl.bench.runner import log_name, read_paths
+from teastar_ompl.files import write_atomically
+from teastar_ompl.maps.grid import GridMap
+
+_COLUMNS = 4
+
+
+def _order(runs: Sequence[RunRow]) -> tuple[list[str], list[str]]:
+    cases: list[str] = []
+    planners: list[str] = []
+    for r in runs:
+        if r.experiment not in cases:
+            cases.append(r.experiment)
+        if r.planner not in planners:
+            planners.append(r.planner)
+    return cases, planners
+
+
+def _colors(planners: Sequence[str]) -> dict[str, str]:
+    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    return {p: cycle[(i + 3) % len(cycle)] for i, p in enumerate(planners)}  # as plot_paths
+
+
+def _save(fig: plt.Figure, out: Path) -> Path:
+    def write(tmp: Path) -> None:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
+
+    try:
+        return write_atomically(out, write)
+    finally:
+        plt.close(fig)
+
+
+def box_plots(
+    runs: Sequence[RunRow], metric: str, out: Path, *, length_scale: float = 1.0, unit: str = ""
+) -> Path:
+    """One panel per case with a box per planner: ``metric`` ``"time"`` (all runs, log scale)
+    or ``"length"`` (solved runs)."""
+    cases, planners = _order(runs)
+    colors = _colors(planners)
+    ncols = min(_COLUMNS, len(cases))
+    nrows = math.ceil(len(cases) / ncols)
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(3.2 * ncols, 2.8 * nrows), squeeze=False, layout="constrained"
+    )
+    for ax, case in zip(axes.flat, cases, strict=False):
+        data, labels = [], []
+        for p in planners:
+            group = [r for r in runs if r.experiment == case and r.planner == p]
+            if metric == "time":
+                values = [r.time for r in group]
+            else:
+                values = [r.length * length_scale for r in group if r.length is not None]
+            data.append(values if values else [np.nan])
+            labels.append(p)
+        parts = ax.boxplot(data, patch_artist=True, widths=0.6)
+        for patch, p in zip(parts["boxes"], planners, strict=True):
+            patch.set_facecolor(colors[p])
+            patch.set_alpha(0.6)
+        ax.set_xticks(range(1, len(labels) + 1), labels, rotation=45, ha="right", fontsize=7)
+        ax.set_title(case, fontsize=8)
+        if metric == "time":
+            ax.set_yscale("log")
+        ax.tick_params(axis="y", labelsize=7)
+    for ax in axes.flat[len(cases) :]:
+        ax.set_visible(False)
+    what = "time (s)" if metric == "time" else f"path length ({unit or 'world units'})"
+    fig.suptitle(f"{what} per case", fontsize=10)
+    return _save(fig, out)
+
+
+def success_plot(runs: Sequence[RunRow], out: Path) -> Path:
+    """Grouped bars: each planner's share of solved runs, per case."""
+    cases, planners = _order(runs)
+    colors = _colors(planners)
+    width = 0.8 / len(planners)
+    fig, ax = plt.subplots(figsize=(max(4.0, 0.5 + 0.35 * len(cases) * len(planners)), 3.2))
+    x = np.arange(len(cases))
+    for i, p in enumerate(planners):
+        rates = []
+        for case in cases:
+            group = [r for r in runs if r.experiment == case and r.planner == p]
+            rates.append(100.0 * sum(r.solved for r in group) / len(group) if group else 0.0)
+        ax.bar(x + (i - (len(planners) - 1) / 2) * width, rates, width, label=p, color=colors[p])
+    ax.set_xticks(x, cases, rotation=45 if len(cases) > 4 else 0, ha="right", fontsize=7)
+    ax.set_ylim(0, 105)
+    ax.set_ylabel("solved runs (%)")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title("success rate", fontsize=10)
+    return _save(fig, out)
+
+
+def path_pictures(
+    bench_dir: Path,
+    runs: Sequence[RunRow],
+    grid_map: GridMap,
+    out: Path,
+    *,
+    length_scale: float = 1.0,
+) -> list[Path]:
+    """Per case, the map with each planner's median-length path (``out/paths-<case>.png``)."""
+    from teastar_ompl.plotting import plot_paths
+
+    cases, planners = _order(runs)
+    written = []
+    for case in cases:
+        kept = read_paths(bench_dir, case)
+        # Every planner gets a slot (an empty path when it solved no run), so each keeps the
+        # colour it has in the other figures.
+        paths = [np.asarray(kept[p]["path"] if p in kept else [], dtype=float) for p in planners]
+        labels = []
+        for p in planners:
+            times = [r.time for r in runs if r.experiment == case and r.planner == p]
+            if p in kept:
+                length = kept[p]["length"] * length_scale
+                labels.append(f"{p}: length {length:.4g}, median time {np.median(times):.3g} s")
+            else:
+                labels.append(f"{p}: no path")
+        missing = [p for p in planners if p not in kept]
+        title = f"{case}: median-length path per planner"
+        if missing:
+            title += f"\n(no path: {', '.join(missing)})"
+        written.append(
+            write_atomically(
+                out / f"paths-{log_name(case)}.png",
+                lambda tmp, paths=paths, labels=labels, title=title: plot_paths(
+                    grid_map, paths, tmp, labels=labels, title=title
+                ),
+            )
+        )
+    return written
+
+
+def draw_plots(
+    db: Path,
+    bench_dir: Path,
+    grid_map: GridMap | None,
+    *,
+    length_scale: float = 1.0,
+    unit: str = "",
+) -> list[Path]:
+    """All figures of a benchmark folder into ``bench_dir/plots``; the path pictures only
+    when ``grid_map`` is given."""
+    runs = read_runs(db)
+    out = bench_dir / "plots"
+    written = [
+        box_plots(runs, "time", out / "time.png"),
+        box_plots(runs, "length", out / "length.png", length_scale=length_scale, unit=unit),
+        success_plot(runs, out / "success.png"),
+    ]
+    if grid_map is not None:
+        written += path_pictures(bench_dir, runs, grid_map, out, length_scale=length_scale)
+    return written
+
+
+__all__ = ["box_plots", "draw_plots", "path_pictures", "success_plot"]

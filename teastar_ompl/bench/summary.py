@@ -1,0 +1,185 @@
+"""``summary.csv`` and ``summary.md``: per case and planner, runs, solved, crashes, median and
+quartiles of time and path length, and the change against a baseline planner.
+
+Time is OMPL's measured solve time of every run (a run that fails counts with the time it
+took, usually the limit, as Planner Arena counts it); length is over the runs that found an
+exact solution, in the problem's length unit. The changes are of medians, in percent of the
+baseline's: ``time_change_pct`` -94.6 means 94.6 % less time than the baseline, and
+``length_change_pct`` +3.9 a path 3.9 % longer.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import statistics
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from teastar_ompl.bench.database import RunRow, read_runs
+from teastar_ompl.errors import TeastarError
+from teastar_ompl.files import write_atomically
+
+DEFAULT_BASELINE = "GridAstar"
+COLUMNS = (
+    "case",
+    "planner",
+    "runs",
+    "solved",
+    "crashed",
+    "time_median_s",
+    "time_q1_s",
+    "time_q3_s",
+    "length_median",
+    "length_q1",
+    "length_q3",
+    "time_change_pct",
+    "length_change_pct",
+)
+
+
+def quartiles(values: Sequence[float]) -> tuple[float, float, float] | None:
+    """(Q1, median, Q3) of ``values`` (linear interpolation, as numpy's default); None when
+    empty."""
+    if not values:
+        return None
+    if len(values) == 1:
+        return values[0], values[0], values[0]
+    q1, q2, q3 = statistics.quantiles(values, n=4, method="inclusive")
+    return q1, q2, q3
+
+
+def _change(value: float | None, base: float | None) -> float | None:
+    if value is None or base is None or base == 0:
+        return None
+    return 100.0 * (value - base) / base
+
+
+def summarize(
+    runs: Sequence[RunRow], baseline: str = DEFAULT_BASELINE, length_scale: float = 1.0
+) -> list[dict[str, Any]]:
+    """One row per case and planner (in database order), with the columns of `COLUMNS`."""
+    groups: dict[tuple[str, str], list[RunRow]] = {}
+    for run in runs:
+        groups.setdefault((run.experiment, run.planner), []).append(run)
+    rows = []
+    for (case, planner), group in groups.items():
+        times = quartiles([r.time for r in group])
+        lengths = quartiles([r.length * length_scale for r in group if r.length is not None])
+        rows.append(
+            {
+                "case": case,
+                "planner": planner,
+                "runs": len(group),
+                "solved": sum(r.solved for r in group),
+                "crashed": sum(r.status == "Crash" for r in group),
+                "time_median_s": times[1] if times else None,
+                "time_q1_s": times[0] if times else None,
+                "time_q3_s": times[2] if times else None,
+                "length_median": lengths[1] if lengths else None,
+                "length_q1": lengths[0] if lengths else None,
+                "length_q3": lengths[2] if lengths else None,
+            }
+        )
+    base = {row["case"]: row for row in rows if row["planner"] == baseline}
+    for row in rows:
+        ref = base.get(row["case"], {})
+        row["time_change_pct"] = _change(row["time_median_s"], ref.get("time_median_s"))
+        row["length_change_pct"] = _change(row["length_median"], ref.get("length_median"))
+    return rows
+
+
+def _csv(rows: Sequence[dict[str, Any]]) -> str:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: ("" if row[k] is None else row[k]) for k in COLUMNS})
+    return buf.getvalue()
+
+
+def _num(value: float | None, digits: int = 4) -> str:
+    return "" if value is None else f"{value:.{digits}g}"
+
+
+def _pct(value: float | None) -> str:
+    return "" if value is None else f"{value:+.1f}"
+
+
+def _markdown(
+    rows: Sequence[dict[str, Any]], baseline: str, title: str, unit: str, notes: Sequence[str]
+) -> str:
+    unit = unit or "world units"
+    head = [
+        "Case",
+        "Planner",
+        "Solved",
+        "Time median (s)",
+        "Time IQR (s)",
+        f"Length median ({unit})",
+        "Length IQR",
+        f"% time vs {baseline}",
+        f"% length vs {baseline}",
+    ]
+    lines = [
+        f"# {title}",
+        "",
+        f"Medians and quartiles (Q1 - Q3) per case and planner; time over all runs, length over "
+        f"solved runs; changes of medians against {baseline} (negative = less).",
+        "",
+        *notes,
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
+    for r in rows:
+        solved = f"{r['solved']}/{r['runs']}" + (
+            f" ({r['crashed']} crashed)" if r["crashed"] else ""
+        )
+        iqr_t = (
+            f"{_num(r['time_q1_s'])} - {_num(r['time_q3_s'])}" if r["time_q1_s"] is not None else ""
+        )
+        iqr_l = (
+            f"{_num(r['length_q1'])} - {_num(r['length_q3'])}" if r["length_q1"] is not None else ""
+        )
+        cells = [
+            r["case"],
+            r["planner"],
+            solved,
+            _num(r["time_median_s"]),
+            iqr_t,
+            _num(r["length_median"], 6),
+            iqr_l,
+            _pct(r["time_change_pct"]),
+            _pct(r["length_change_pct"]),
+        ]
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_summary(
+    db: Path,
+    out: Path,
+    *,
+    baseline: str = DEFAULT_BASELINE,
+    length_scale: float = 1.0,
+    length_unit: str = "",
+    title: str = "Benchmark summary",
+) -> tuple[Path, Path, list[dict[str, Any]]]:
+    """Write ``out/summary.csv`` and ``out/summary.md`` from the database ``db``; returns both
+    paths and the rows."""
+    runs = read_runs(db)
+    if not runs:
+        raise TeastarError(f"{db}: the database holds no runs")
+    rows = summarize(runs, baseline, length_scale)
+    notes = []
+    if not any(row["planner"] == baseline for row in rows):
+        notes = [f"The baseline {baseline} is not among the planners: no changes given.", ""]
+    text_csv = _csv(rows)
+    text_md = _markdown(rows, baseline, title, length_unit, notes)
+    csv_path = write_atomically(out / "summary.csv", lambda tmp: tmp.write_text(text_csv))
+    md_path = write_atomically(out / "summary.md", lambda tmp: tmp.write_text(text_md))
+    return csv_path, md_path, rows
+
+
+__all__ = ["COLUMNS", "DEFAULT_BASELINE", "quartiles", "summarize", "write_summary"]
