@@ -106,7 +106,7 @@ def plot_paths(
             text=texts[i],
         )
     if any(labels):
-        ax.legend(loc="lower right", fontsize=7)
+        ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
     if title:
         ax.set_title(title, fontsize=9)
     ax.set_xlabel("x")

@@ -49,19 +49,25 @@ def load_app(db: Path) -> Any:
     return arena.app
 
 
-def serve(db: str | Path, port: int = DEFAULT_PORT) -> None:
-    """Serve ``db`` in Planner Arena on http://127.0.0.1:``port``/ until interrupted."""
+def check_port(port: int) -> None:
+    """TeastarError unless ``port`` on 127.0.0.1 is free (uvicorn would log the clash and exit
+    the process; say it in one line instead)."""
     if not 0 < port < 65536:
         raise TeastarError(f"--port must be between 1 and 65535, got {port}")
-    app = load_app(find_database(db).resolve())
-    with socket.socket() as probe:  # uvicorn would log the clash and exit; say it in one line
+    with socket.socket() as probe:
         try:
             probe.bind((HOST, port))
         except OSError as exc:
             raise TeastarError(f"cannot serve on {HOST}:{port}: {exc.strerror}") from None
+
+
+def serve(db: str | Path, port: int = DEFAULT_PORT) -> None:
+    """Serve ``db`` in Planner Arena on http://127.0.0.1:``port``/ until interrupted."""
+    app = load_app(find_database(db).resolve())
+    check_port(port)
     import uvicorn
 
     uvicorn.run(app, host=HOST, port=port, log_level="warning")
 
 
-__all__ = ["DEFAULT_PORT", "HOST", "find_database", "load_app", "serve"]
+__all__ = ["DEFAULT_PORT", "HOST", "check_port", "find_database", "load_app", "serve"]

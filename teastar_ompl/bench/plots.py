@@ -18,6 +18,7 @@ matplotlib.use("Agg")  # files only: no display on build machines or CI
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib import ticker
 
 from teastar_ompl.bench.database import RunRow, read_runs
 from teastar_ompl.bench.runner import log_name, read_paths
@@ -62,9 +63,7 @@ def box_plots(
     colors = _colors(planners)
     ncols = min(_COLUMNS, len(cases))
     nrows = math.ceil(len(cases) / ncols)
-    fig, axes = plt.subplots(
-        nrows, ncols, figsize=(3.2 * ncols, 2.8 * nrows), squeeze=False, layout="constrained"
-    )
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 2.8 * nrows), squeeze=False)
     for ax, case in zip(axes.flat, cases, strict=False):
         data, labels = [], []
         for p in planners:
@@ -83,11 +82,16 @@ def box_plots(
         ax.set_title(case, fontsize=8)
         if metric == "time":
             ax.set_yscale("log")
+            # plain numbers: the default 10^x labels go through mathtext, a second a figure
+            ax.yaxis.set_major_locator(ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+            ax.yaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+            ax.yaxis.set_minor_formatter(ticker.NullFormatter())
         ax.tick_params(axis="y", labelsize=7)
     for ax in axes.flat[len(cases) :]:
         ax.set_visible(False)
     what = "time (s)" if metric == "time" else f"path length ({unit or 'world units'})"
     fig.suptitle(f"{what} per case", fontsize=10)
+    fig.tight_layout()
     return _save(fig, out)
 
 

@@ -158,6 +158,8 @@ def _toml_problem(path: Path) -> Problem:
         time_limit=_positive(
             doc.get("time_limit", DEFAULT_TIME_LIMIT), f"{path}: time_limit", float
         ),
+        length_unit=str(doc.get("length_unit", "")),
+        length_scale=_positive(doc.get("length_scale", 1.0), f"{path}: length_scale", float),
     )
 
 

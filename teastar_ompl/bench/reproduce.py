@@ -145,8 +145,11 @@ def claims(rows: Sequence[dict[str, Any]]) -> list[str]:
     return lines
 
 
-def _fmt(value: Any) -> str:
-    return f"{value:.4g}" if isinstance(value, float) else str(value)
+def _fmt(key: str, value: Any) -> str:
+    """Times as the paper prints them (3 decimals in e-notation), lengths and % with 2."""
+    if not isinstance(value, float):
+        return str(value)
+    return f"{value:.3e}" if key.endswith("_s") else f"{value:.2f}"
 
 
 def _table(rows: Sequence[dict[str, Any]], prefix: str) -> list[str]:
@@ -169,7 +172,7 @@ def _table(rows: Sequence[dict[str, Any]], prefix: str) -> list[str]:
     ]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in rows:
-        cells = [row["case"]] + [_fmt(row.get(prefix + k, "")) for k in keys]
+        cells = [row["case"]] + [_fmt(k, row.get(prefix + k, "")) for k in keys]
         lines.append("| " + " | ".join(cells) + " |")
     return lines
 
