@@ -6,7 +6,6 @@ the packages ``teastar_ompl.bundled_maps`` and ``teastar_ompl.bundled_planners``
 
 from __future__ import annotations
 
-import importlib.resources
 from pathlib import Path
 
 KINDS = ("maps", "planners")
@@ -16,10 +15,9 @@ def bundled_dir(kind: str) -> Path:
     """The folder of bundled ``maps`` or ``planners``."""
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
-    source = Path(__file__).resolve().parent.parent / kind
-    if source.is_dir():
-        return source
-    return Path(str(importlib.resources.files(f"teastar_ompl.bundled_{kind}")))
+    here = Path(__file__).resolve().parent
+    installed = here / f"bundled_{kind}"
+    return installed if installed.is_dir() else here.parent / kind
 
 
 def resolve(name: str | Path, kind: str, suffix: str = ".toml") -> Path:
