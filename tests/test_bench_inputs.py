@@ -1,0 +1,115 @@
+"""Problem and planner-set files: what they hold, and one-line errors naming the file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from teastar_ompl.bench.planner_sets import load_planner_set
+from teastar_ompl.bench.problems import load_problem
+from teastar_ompl.bundled import resolve
+from teastar_ompl.errors import ScenarioError
+
+ROOT = Path(__file__).parent.parent
+DATA = Path(__file__).parent / "data" / "movingai"
+
+
+def write(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def one_line_error(path: Path, loader, *args) -> str:
+    with pytest.raises(ScenarioError) as info:
+        loader(path, *args)
+    message = str(info.value)
+    assert "\n" not in message and str(path) in message
+    return message
+
+
+def test_bundled_files_resolve_by_name() -> None:
+    assert resolve("paper-cases", "maps") == ROOT / "maps" / "paper-cases.toml"
+    assert resolve("paper", "planners") == ROOT / "planners" / "paper.toml"
+    assert resolve("nowhere/x.toml", "maps") == Path("nowhere/x.toml")
+
+
+def test_paper_cases_hold_table_1() -> None:
+    problem = load_problem(ROOT / "maps" / "paper-cases.toml")
+    assert [c.name for c in problem.cases] == [f"case{i}" for i in range(1, 7)]
+    assert {c.start for c in problem.cases} == {(5.0, 5.0)}
+    assert [c.goal for c in problem.cases] == [
+        (90.0, 90.0),
+        (70.0, 20.0),
+        (40.0, 80.0),
+        (70.0, 70.0),
+        (35.0, 90.0),
+        (50.0, 50.0),
+    ]
+    assert problem.length_unit == "px" and problem.length_scale == 5.0
+
+
+def test_a_scenario_file_is_a_problem() -> None:
+    problem = load_problem(DATA / "arena2.map.scen", sample=7)
+    assert problem.name == "arena2" and len(problem.cases) == 7
+    assert problem.map_path == DATA / "arena2.map"
+    assert max(c.extra["bucket"] for c in problem.cases) == 90  # the hardest bucket is in
+
+
+def test_bundled_planner_sets_build() -> None:
+    labels = {
+        n: load_planner_set(ROOT / "planners" / f"{n}.toml").labels
+        for n in ("paper", "sampling", "all")
+    }
+    assert labels["paper"] == ["TEAstar", "GridAstar"]
+    assert {"RRTstar", "PRM", "RRTConnect", "BITstar", "InformedRRTstar"} <= set(labels["all"])
+    assert set(labels["sampling"]) < set(labels["all"])
+
+
+def test_bad_problem_files(tmp_path: Path) -> None:
+    assert "malformed TOML" in one_line_error(write(tmp_path, "a.toml", "map = \n"), load_problem)
+    assert "not found" in one_line_error(
+        write(tmp_path, "b.toml", 'map = "none.png"\n[cases.x]\nstart=[1,1]\ngoal=[2,2]\n'),
+        load_problem,
+    )
+    arena = (ROOT / "maps" / "paper-arena.yaml").as_posix()
+    off = write(tmp_path, "c.toml", f'map = "{arena}"\n[cases.far]\nstart=[5,5]\ngoal=[500,5]\n')
+    assert "'far'" in one_line_error(off, load_problem)
+    blocked = write(
+        tmp_path, "d.toml", f'map = "{arena}"\n[cases.wall]\nstart=[5,5]\ngoal=[33,50]\n'
+    )
+    assert "on an obstacle" in one_line_error(blocked, load_problem)
+    assert "unknown key" in one_line_error(
+        write(
+            tmp_path, "e.toml", f'map = "{arena}"\nrunz = 3\n[cases.x]\nstart=[5,5]\ngoal=[6,6]\n'
+        ),
+        load_problem,
+    )
+    assert "runs" in one_line_error(
+        write(
+            tmp_path, "f.toml", f'map = "{arena}"\nruns = 0\n[cases.x]\nstart=[5,5]\ngoal=[6,6]\n'
+        ),
+        load_problem,
+    )
+    assert "no such file" in one_line_error(tmp_path / "missing.toml", load_problem)
+
+
+def test_bad_planner_sets(tmp_path: Path) -> None:
+    assert "unknown planner" in one_line_error(
+        write(tmp_path, "a.toml", '[planners.X]\ntype = "NoSuchPlanner"\n'), load_planner_set
+    )
+    assert "unknown setting" in one_line_error(
+        write(tmp_path, "b.toml", '[planners.T]\ntype = "TEAstar"\nproximty = 3\n'),
+        load_planner_set,
+    )
+    assert "'R'" in one_line_error(
+        write(tmp_path, "c.toml", '[planners.R]\ntype = "RRTstar"\nrange = "far"\n'),
+        load_planner_set,
+    )
+    assert "needs type" in one_line_error(
+        write(tmp_path, "d.toml", "[planners.T]\nproximity = 3\n"), load_planner_set
+    )
+    assert "no planners" in one_line_error(
+        write(tmp_path, "e.toml", 'name = "x"\n'), load_planner_set
+    )
