@@ -245,9 +245,11 @@ def _report(
 
 # -- teastar arena --------------------------------------------------------------------------------
 def _cmd_arena(args: argparse.Namespace) -> int:
-    from teastar_ompl.bench.arena import HOST, find_database, serve
+    from teastar_ompl.bench.arena import HOST, check_port, find_database, load_app, serve
 
     db = find_database(args.dir)
+    check_port(args.port)
+    load_app(db)  # fails here, in one line, when Planner Arena is not installed
     print(f"Planner Arena on http://{HOST}:{args.port}/ serving {db} (Ctrl-C stops)", flush=True)
     serve(db, port=args.port)
     return EXIT_OK

@@ -11,6 +11,8 @@ import json
 import os
 import shutil
 import sqlite3
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -34,6 +36,7 @@ from teastar_ompl.errors import TeastarError
 from teastar_ompl.planners import TEAstar, registry
 
 DATA = Path(__file__).parent / "data" / "movingai"
+ROOT = Path(__file__).resolve().parents[1]
 SIZE = 24
 PLANNERS = """
 name = "tiny"
@@ -290,6 +293,7 @@ def test_no_half_written_database(files: tuple, serial: Path, tmp_path, monkeypa
 
 
 # -- backends: the same database, and the same random draws ----------------------------------------
+@pytest.mark.slow  # two spawned processes each load OMPL and the kernels (~5 s)
 def test_two_processes_give_the_serial_database(files: tuple, serial: Path, tmp_path) -> None:
     problem, planners = load_problem(files[0]), load_planner_set(files[1])
     outcome = run_bench(problem, planners, tmp_path / "pool", seed=11, workers=2, progress=False)
@@ -300,7 +304,13 @@ def test_two_processes_give_the_serial_database(files: tuple, serial: Path, tmp_
     assert all(w.rsplit(":", 1)[1] != str(os.getpid()) for w in workers)
 
 
-@pytest.mark.parametrize("processes", [False, True], ids=["threads", "processes"])
+@pytest.mark.parametrize(
+    "processes",
+    [
+        pytest.param(False, id="threads"),
+        pytest.param(True, id="processes", marks=pytest.mark.slow),  # workers start in ~5 s
+    ],
+)
 def test_dask_cluster_gives_the_serial_database(
     files: tuple, serial: Path, tmp_path, processes: bool
 ) -> None:
@@ -392,6 +402,41 @@ def test_a_crashing_planner_is_recorded_and_the_rest_goes_on(
     assert statuses == expected
     summary = (out / "summary.csv").read_text()
     assert "across,Broken,2,0,2," in summary and "across,GridAstar,2,2,0," in summary
+
+
+def test_labels_are_the_logged_names(files: tuple, tmp_path) -> None:
+    """Every planner shows under its label, even one that refuses ``setName`` (k-nearest
+    BIT* keeps 'kBITstar'). In a child process: OMPL's Benchmark with BIT* leaks its
+    SpaceInformation (plain OMPL does too), and nanobind reports that at exit."""
+    planners = write_planners(
+        tmp_path, '[planners.BITstar]\ntype = "BITstar"\n[planners.my-grid]\ntype = "GridAstar"\n'
+    )
+    out = tmp_path / "labels"
+    argv = [files[0], "--planners", planners, "--out", out, "--runs", "1", "--time", "0.05"]
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "teastar_ompl.cli",
+            "bench",
+            *map(str, argv),
+            "--quiet",
+            "--no-plots",
+        ],
+        cwd=ROOT,
+        env={
+            **os.environ,
+            "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+        },
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    names = [name for (name,) in rows(out / "benchmark.db", "SELECT name FROM plannerConfigs")]
+    assert names == ["geometric_BITstar", "geometric_my-grid"]
+    kept = json.loads((out / "logs" / "across.paths.json").read_text())
+    assert "my-grid" in kept
 
 
 def test_a_failing_experiment_is_reported_and_the_others_run(files: tuple) -> None:

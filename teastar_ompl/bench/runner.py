@@ -151,23 +151,43 @@ def _parameters(task: ExperimentTask) -> list[tuple[str, str, str]]:
 
 
 # -- one experiment ------------------------------------------------------------------------------
-def _set_seed(seed: int) -> None:
-    """Re-seed OMPL's seed generator; every RNG made after this draws from it. OMPL logs an
-    error when RNGs exist already (in a long-lived process they do), which is expected here."""
+@contextlib.contextmanager
+def _quiet_ompl() -> Iterator[None]:
+    """OMPL's log silenced for a moment (messages expected and handled)."""
     import ompl.util as ou
 
     level = ou.getLogLevel()
     ou.setLogLevel(ou.LOG_NONE)
     try:
-        ou.RNG.setSeed(seed)
+        yield
     finally:
         ou.setLogLevel(level)
+
+
+def _set_seed(seed: int) -> None:
+    """Re-seed OMPL's seed generator; every RNG made after this draws from it. OMPL logs an
+    error when RNGs exist already (in a long-lived process they do), which is expected here."""
+    import ompl.util as ou
+
+    with _quiet_ompl():
+        ou.RNG.setSeed(seed)
 
 
 def _median_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
     """The run of median length (the lower one for an even count)."""
     ordered = sorted(runs, key=lambda r: (r["length"], r["run"]))
     return ordered[(len(ordered) - 1) // 2]
+
+
+def _label_planners(bench: Any, labels: Sequence[str]) -> None:
+    """Log each planner under its label. ``setName`` mostly suffices, but some OMPL planners
+    rename themselves (BIT* with k-nearest neighbours insists on ``kBITstar``), so the recorded
+    names are set too."""
+    experiment = bench.getRecordedExperimentData()
+    recorded = experiment.planners
+    for entry, label in zip(recorded, labels, strict=True):
+        entry.name = f"geometric_{label}"
+    experiment.planners = recorded
 
 
 def run_experiment(
@@ -202,24 +222,27 @@ def run_experiment(
         planners = []
         for spec in task.planners:
             planner = make_planner(spec.type, si, **spec.settings)
-            planner.setName(spec.label)  # the label is the name OMPL logs (as geometric_<label>)
+            with _quiet_ompl():  # BIT* warns when it keeps its own name; _label_planners copes
+                planner.setName(spec.label)  # OMPL logs it as geometric_<label>
             bench.addPlanner(planner)
             planners.append(planner)
 
-        solved: dict[str, list[dict[str, Any]]] = {spec.label: [] for spec in task.planners}
-        counter = {spec.label: 0 for spec in task.planners}
+        labels = [spec.label for spec in task.planners]
+        solved: dict[str, list[dict[str, Any]]] = {label: [] for label in labels}
+        done = [0]
 
         def post_run(planner: Any, _run: Any) -> None:
+            # OMPL runs planner after planner, `runs` times each: the count says whose run
+            # this is (a planner's own name need not be its label, see _label_planners).
+            label, run = labels[done[0] // task.runs], done[0] % task.runs
+            done[0] += 1
             try:  # nothing may escape into OMPL's C++ loop
-                label = planner.getName()
-                counter[label] += 1
                 pdef = planner.getProblemDefinition()
                 if pdef is not None and pdef.hasExactSolution():
                     path = pdef.getSolutionPath()
                     points = [[float(s[0]), float(s[1])] for s in path.getStates()]
-                    length = float(path.length())
                     solved[label].append(
-                        {"run": counter[label] - 1, "length": length, "path": points}
+                        {"run": run, "length": float(path.length()), "path": points}
                     )
                 if on_run is not None:
                     on_run()
@@ -234,6 +257,7 @@ def run_experiment(
         )
         bench.benchmark(request)
         record_extras(bench, planners)
+        _label_planners(bench, labels)
         with tempfile.TemporaryDirectory(prefix="teastar-bench-") as tmp:
             log = Path(tmp) / "experiment.log"
             if not bench.saveResultsToFile(str(log)):
