@@ -30,7 +30,7 @@ from teastar_ompl.bench.runner import (
     resolve_settings,
     run_bench,
 )
-from teastar_ompl.bench.summary import COLUMNS, quartiles
+from teastar_ompl.bench.summary import COLUMNS, quartiles, write_summary
 from teastar_ompl.cli import main
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.planners import TEAstar, registry
@@ -404,6 +404,15 @@ def test_a_crashing_planner_is_recorded_and_the_rest_goes_on(
     assert "across,Broken,2,0,2," in summary and "across,GridAstar,2,2,0," in summary
 
 
+def test_an_experiment_where_nothing_solves_still_summarises(tmp_path, monkeypatch) -> None:
+    monkeypatch.setitem(registry.PLANNERS, "Broken", Broken)
+    problem = load_problem(write_problem(tmp_path, {"a": CASES["across"]}))
+    planners = load_planner_set(write_planners(tmp_path, '[planners.B]\ntype = "Broken"\n'))
+    outcome = run_bench(problem, planners, tmp_path / "none", runs=1, progress=False)
+    _, _, table = write_summary(outcome.db, outcome.out, baseline="B")
+    assert [(r["solved"], r["crashed"], r["length_median"]) for r in table] == [(0, 1, None)]
+
+
 def test_labels_are_the_logged_names(files: tuple, tmp_path) -> None:
     """Every planner shows under its label, even one that refuses ``setName`` (k-nearest
     BIT* keeps 'kBITstar'). In a child process: OMPL's Benchmark with BIT* leaks its
@@ -559,6 +568,12 @@ def test_bad_planner_set(capsys, tmp_path, files: tuple, kind: str) -> None:
 def test_bad_options(capsys, tmp_path, files: tuple, options: list, message: str) -> None:
     err = _bad(capsys, tmp_path, files[0], "--planners", files[1], *options)
     assert message in err
+
+
+def test_a_case_name_with_spaces_is_refused(capsys, tmp_path, files: tuple) -> None:
+    problem = write_problem(tmp_path, {'"case one"': CASES["across"]})
+    err = _bad(capsys, tmp_path, problem, "--planners", files[1])
+    assert "case 'case one': a case name has no spaces" in err
 
 
 def test_missing_problem_and_set_name_the_file(capsys, tmp_path, files: tuple) -> None:

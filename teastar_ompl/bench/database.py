@@ -70,7 +70,7 @@ def read_runs(db: Path) -> list[RunRow]:
     (``Exact solution``, ``Crash``, ...)."""
     sql = """
         SELECT experiments.name, plannerConfigs.name, COALESCE(enums.description, runs.status),
-               runs.solved, runs.time, runs.solution_length
+               runs.solved, runs.time, {length}
         FROM runs
         JOIN experiments ON runs.experimentid = experiments.id
         JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id
@@ -78,7 +78,10 @@ def read_runs(db: Path) -> list[RunRow]:
         ORDER BY experiments.id, runs.plannerid, runs.id
     """
     with _connect(db) as conn:
-        rows = conn.execute(sql).fetchall()
+        columns = {r[1] for r in conn.execute("PRAGMA table_info(runs)")}
+        # OMPL logs no solution length when no run of the experiment found a path
+        length = "runs.solution_length" if "solution_length" in columns else "NULL"
+        rows = conn.execute(sql.format(length=length)).fetchall()
     return [
         RunRow(
             experiment=exp,

@@ -16,6 +16,9 @@ same random numbers on every rerun (their results still depend on timing, as any
 sampling planner's do). The seed is an experiment parameter (``experiment_seed``) and is in
 ``run.json``; OMPL's own ``seed`` column holds the process's first seed only.
 
+Dask workers need teastar-ompl installed, nothing else: the map is sent to each worker once
+and the logs come back to the calling process, so no shared file system is assumed.
+
 Paths: OMPL logs keep no paths, so a post-run event copies each exact solution's waypoints;
 per planner the run of median length is kept (``logs/<case>.paths.json``) for the pictures.
 """
@@ -603,6 +606,10 @@ def run_bench(
         raise TeastarError(f"--workers must be at least 1, got {workers}")
     if scheduler and workers > 1:
         raise TeastarError("choose --workers or --scheduler, not both")
+    for case in problem.cases:
+        if not case.name or any(c.isspace() for c in case.name):
+            # OMPL's log reader keeps only the last word of an experiment's name
+            raise TeastarError(f"{problem.source}: case {case.name!r}: a case name has no spaces")
     names = [log_name(case.name) for case in problem.cases]
     if len(set(names)) != len(names):
         raise TeastarError(f"{problem.source}: two cases share the log name of one file")
