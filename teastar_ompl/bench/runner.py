@@ -26,6 +26,7 @@ per planner the run of median length is kept (``logs/<case>.paths.json``) for th
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import gc
 import hashlib
 import json
@@ -310,7 +311,9 @@ def _portable(grid_map: GridMap) -> GridMap:
     return GridMap(grid_map.occupied, grid_map.resolution, grid_map.origin, grid_map.name)
 
 
-def _serial(tasks: Sequence[ExperimentTask], grid_map: GridMap, progress: Progress) -> Iterator:
+def _serial(
+    tasks: Sequence[ExperimentTask], grid_map: GridMap, progress: Progress
+) -> Iterator[Outcome]:
     for task in tasks:
         try:
             yield run_experiment(task, grid_map, on_run=progress.run_done)
@@ -620,6 +623,7 @@ def run_bench(
     entries: dict[str, Any] = manifest.setdefault("experiments", {})
 
     outcome = BenchOutcome(out=out, db=None, seed=settings.seed)
+    bare = dataclasses.replace(problem, cases=())  # each task carries its own case only
     tasks = []
     for case in problem.cases:
         if _is_finished(out, entries.get(case.name), case):
@@ -627,7 +631,7 @@ def run_bench(
             continue
         tasks.append(
             ExperimentTask(
-                problem=problem,
+                problem=bare,
                 case=case,
                 planners=planner_set.planners,
                 planner_set=planner_set.name,
