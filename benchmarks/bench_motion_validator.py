@@ -19,7 +19,7 @@ columns); medians over ``--repeats`` passes. Planner times are OMPL's plan compu
 over every run, unsolved runs counted at the time limit. Usage (from the repository root)::
 
     PYTHONPATH=. python benchmarks/bench_motion_validator.py [--maps maze512-1-0 ...]
-        [--motions 20000] [--repeats 5] [--queries 8] [--runs 3] [--time-limit 5]
+        [--motions 10000] [--repeats 5] [--queries 8] [--runs 3] [--time-limit 5]
         [--write]
 
 ``--write`` also writes the report to benchmarks/motion_validator.md.
@@ -250,6 +250,11 @@ def run_planners(
     for validator in VALIDATORS:
         ss = validator.setup(grid_map)
         si = ss.getSpaceInformation()
+        # Any path satisfies the objective, so the optimising planners (PRM, RRT*) stop at
+        # their first solution instead of improving it until the limit.
+        objective = ob.PathLengthOptimizationObjective(si)
+        objective.setCostThreshold(ob.Cost(math.inf))
+        ss.setOptimizationObjective(objective)
         exact = PixelMotionValidator(si, grid_map)
         for name in planners:
             record = results.setdefault((name, validator.label), PlannerRuns())
@@ -280,7 +285,7 @@ def run_planners(
                     del pdef, ptc
             ss.clear()
             del planner
-        del ss, si, exact
+        del ss, si, exact, objective
         gc.collect()
     return results
 
@@ -348,7 +353,7 @@ def planner_table(
             r = results[(planner, v.label)]
             med = statistics.median(r.times)
             length = f"{statistics.median(r.lengths):.1f}" if r.lengths else "-"
-            ratio = "-" if v is VALIDATORS[0] else f"{med / ours:.1f}x"
+            ratio = "-" if v is VALIDATORS[0] else f"{med / ours:.2g}x"
             lines.append(
                 f"| {planner} | {v.label} | {med:.3f} | {ratio} | {r.solved}/{total} | "
                 f"{r.crossing} | {length} |"
@@ -388,7 +393,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--planner-maps", nargs="*", default=list(PLANNER_MAPS))
     parser.add_argument("--planners", nargs="*", default=list(PLANNERS))
     parser.add_argument("--data", type=Path, default=DEFAULT_DATA)
-    parser.add_argument("--motions", type=int, default=20000)
+    parser.add_argument("--motions", type=int, default=10000)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--queries", type=int, default=8)
     parser.add_argument("--runs", type=int, default=3)

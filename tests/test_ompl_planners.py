@@ -276,10 +276,11 @@ def test_goal_types(arena: og.SimpleSetup, planner_class: type) -> None:
 
 
 # -- termination and reuse ----------------------------------------------------------------------
-def serpentine(n: int) -> np.ndarray:
-    """An n x n maze: a wall on every other row, open at alternate ends."""
+def serpentine(n: int, period: int = 2) -> np.ndarray:
+    """An n x n maze: a wall on every ``period``-th row, open at alternate ends (corridors
+    ``period - 1`` cells wide)."""
     occ = np.zeros((n, n), dtype=bool)
-    for i, row in enumerate(range(1, n - 1, 2)):
+    for i, row in enumerate(range(period - 1, n - 1, period)):
         occ[row, :] = True
         occ[row, 0 if i % 2 else -1] = False
     return occ
@@ -287,7 +288,9 @@ def serpentine(n: int) -> np.ndarray:
 
 @pytest.mark.parametrize("planner_class", OURS)
 def test_budget_on_a_3000_maze(planner_class: type) -> None:
-    grid_map = GridMap(serpentine(3000))
+    occ = serpentine(3000, period=12)
+    occ[2998, 2998:] = occ[2999, 2998] = True  # seal the goal: the search floods the maze
+    grid_map = GridMap(occ)
     ss = make_setup(grid_map)
     set_query(ss, (0.5, 2999.5), (2999.5, 0.5))
     planner = planner_class(ss.getSpaceInformation())

@@ -199,3 +199,18 @@ def test_no_path_across_the_thin_wall() -> None:
         ss.clear()
     del ss, status
     gc.collect()
+
+
+def test_set_query_rejects_non_numbers() -> None:
+    from teastar_ompl.errors import QueryError
+    from teastar_ompl.planners import set_query
+
+    ss = make_setup(MAP)
+    with pytest.raises(QueryError, match="start must be two numbers"):
+        set_query(ss, ("a", 1.0), (0.0, 3.0))
+    with pytest.raises(QueryError, match="goal must be two numbers"):
+        set_query(ss, (0.0, 3.0), (1.0,))
+    set_query(ss, np.array([0.25, 3.25]), (1.0, 4.0))
+    assert ss.getProblemDefinition().getStartStateCount() == 1
+    del ss
+    gc.collect()

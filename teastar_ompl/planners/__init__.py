@@ -1,10 +1,30 @@
 """TEA* and grid A* as OMPL planners, with pixel-exact validity checking.
 
-`make_setup` and `set_query` build an OMPL `SimpleSetup` on a `GridMap`; `TEAstar` and
-`GridAstar` are `ompl.base.Planner` subclasses that run wherever OMPL planners run
-(`SimpleSetup`, `ompl.tools.Benchmark`); `registry.make_planner` builds them and OMPL's own
-geometric planners by name; `experiment.record_extras` puts their settings and per-run extras
-into a Benchmark's results.
+Planning on a map::
+
+    ss = make_setup(GridMap.load("arena2.map"))  # RealVectorStateSpace(2) in the map's frame
+    set_query(ss, (5.5, 96.5), (275.5, 27.5))    # world coordinates
+    ss.setPlanner(TEAstar(ss.getSpaceInformation(), proximity=10.0))
+    status = ss.solve(1.0)                       # EXACT_SOLUTION; ss.getSolutionPath()
+
+* `make_setup` installs `PixelValidityChecker` (blocked cell or out of bounds = invalid, with
+  a clearance from the distance transform) and `PixelMotionValidator` (the whole segment in
+  one compiled supercover walk; OMPL's sampling validator lets segments slip through
+  one-pixel diagonal walls). ``motion_validator="discrete"`` keeps OMPL's instead.
+* `TEAstar` and `GridAstar` are `ompl.base.Planner` subclasses: settings as keyword
+  arguments or attributes (``connectivity``, ``weight``, ``precompute_heuristic``,
+  ``slice_expansions``, ``resolution``; TEA*: ``proximity``). They plan on the map behind a
+  `make_setup` SpaceInformation, or discretise any other bounded 2-D RealVectorStateSpace at
+  ``resolution`` with its own validity checker. Solutions: start, the turning points, goal.
+  Status codes: see `grid_planner`; no exception escapes ``solve`` (CRASH, logged).
+* `registry.make_planner(name, si, **settings)` builds ours and OMPL's geometric planners
+  by name (RRTstar, RRTConnect, RRT, PRM, PRMstar, BITstar, InformedRRTstar, SORRTstar, FMT,
+  BFMT, KPIECE1, BKPIECE1, LBKPIECE1); OMPL's AORRTC is left out: it segfaults on grid maps
+  in the OMPL 2.0.1 wheel.
+* In an `ompl.tools.Benchmark`, call `experiment.record_extras(bench, planners)` after
+  ``benchmark()`` and before ``saveResultsToFile()``: our settings then reach
+  ``plannerConfigs.settings`` and our per-run extras (expansions; TEA*'s mode, straight
+  segment, S, phase times) the ``runs`` table of the Planner Arena database.
 
 Importing this package lowers OMPL's log level from its default (debug) to warnings, unless
 the caller has already chosen a level other than debug.

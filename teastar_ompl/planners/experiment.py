@@ -11,9 +11,23 @@ planners (anything with ``settings()`` and ``run_records``, i.e. `GridPlanner`s)
 
 * adds the settings to the planner's common properties, which `ompl.tools.readBenchmarkLog`
   stores in ``plannerConfigs.settings`` (as ``name = value;``), and
-* adds each run's extras (``grid expansions``, TEA*'s ``teastar mode``, ``teastar straight
-  length``, ``teastar switch x/y``, ``teastar <phase> time``, ...) to that run's properties,
-  which become columns of the ``runs`` table (``grid_expansions``, ``teastar_mode``, ...).
+* adds each run's extras to that run's properties, which become columns of the ``runs``
+  table (spaces turn into underscores):
+
+  ========================================  ==================================================
+  ``grid expansions INTEGER``               nodes the kernel expanded (so far, on TIMEOUT)
+  ``grid slices INTEGER``                   kernel slices run by this solve
+  ``grid search time REAL``                 the kernel's own time (s)
+  ``grid solve time REAL``                  the whole ``solve`` call (s)
+  ``grid path length REAL``                 grid path length, world units (when found)
+  ``grid cells INTEGER``                    cells of the grid searched
+  ``grid build time REAL``                  time to discretise a foreign space (0 on a map)
+  ``teastar mode VARCHAR(16)``              ``astar``, ``straight`` or ``switched``
+  ``teastar straight length REAL``          the straight segment start-S, world units
+  ``teastar switch x REAL`` / ``y``         the switching point S, world coordinates
+  ``teastar <phase> time REAL``             ``proximity``, ``projection``, ``collision``,
+                                            ``astar`` phase times (s)
+  ========================================  ==================================================
 
 OMPL's own planners (or None) in ``planners`` are skipped: their parameters are already there.
 """
