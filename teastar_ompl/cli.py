@@ -78,17 +78,14 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         from teastar_ompl.plotting import label_text, plot_paths
 
         text = label_text(result.time_s, result.length) if result.solved else "no path"
-        write_atomically(
+        plot_paths(
+            grid_map,
+            [result.path],
             args.plot,
-            lambda tmp: plot_paths(
-                grid_map,
-                [result.path],
-                tmp,
-                labels=[args.planner],
-                texts=[text],
-                switches=[result.switch],
-                title=f"{grid_map.name}: {args.planner}",
-            ),
+            labels=[args.planner],
+            texts=[text],
+            switches=[result.switch],
+            title=f"{grid_map.name}: {args.planner}",
         )
     if args.json:
         print(json.dumps(record))

@@ -6,16 +6,18 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
-
-matplotlib.use("Agg")  # files only: no display on robots' build machines or CI
-
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
+from teastar_ompl.files import write_atomically
 from teastar_ompl.maps.grid import GridMap
 
+# Figures are built without pyplot, so drawing files never changes the backend of a notebook
+# or a program that imports us.
 
-def draw_map(ax: plt.Axes, grid_map: GridMap) -> None:
+
+def draw_map(ax: Axes, grid_map: GridMap) -> None:
     """Draw the map in world coordinates: obstacles black, free space white."""
     x0, y0, x1, y1 = grid_map.extent
     ax.imshow(
@@ -33,7 +35,7 @@ def draw_map(ax: plt.Axes, grid_map: GridMap) -> None:
 
 
 def draw_path(
-    ax: plt.Axes,
+    ax: Axes,
     path: np.ndarray,
     *,
     label: str | None = None,
@@ -69,13 +71,11 @@ def label_text(time_s: float, length: float) -> str:
     return f"Processing time = {time_s:.3e} s\nPath length = {length:.4f}"
 
 
-def save_figure(fig: plt.Figure, out: str | Path) -> Path:
-    """Write ``fig`` to ``out`` (folders made as needed) and close it."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return out
+def save_figure(fig: Figure, out: str | Path) -> Path:
+    """Write ``fig`` to ``out`` as PNG (folders made as needed; written aside, then renamed)."""
+    return write_atomically(
+        out, lambda tmp: fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
+    )
 
 
 def plot_paths(
@@ -93,9 +93,10 @@ def plot_paths(
     labels = labels or [None] * n
     texts = texts or [None] * n
     switches = switches or [None] * n
-    fig, ax = plt.subplots(figsize=(6, 6))
+    fig = Figure(figsize=(6, 6))
+    ax = fig.add_subplot()
     draw_map(ax, grid_map)
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colors = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, path in enumerate(paths):
         draw_path(
             ax,

@@ -13,17 +13,14 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
-
-matplotlib.use("Agg")  # files only: no display on build machines or CI
-
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import ticker
+from matplotlib.figure import Figure
 
 from teastar_ompl.bench.database import RunRow, read_runs
 from teastar_ompl.bench.runner import log_name, read_paths
-from teastar_ompl.files import write_atomically
 from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.plotting import save_figure
 
 _COLUMNS = 4
 
@@ -40,18 +37,8 @@ def _order(runs: Sequence[RunRow]) -> tuple[list[str], list[str]]:
 
 
 def _colors(planners: Sequence[str]) -> dict[str, str]:
-    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    cycle = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     return {p: cycle[(i + 3) % len(cycle)] for i, p in enumerate(planners)}  # as plot_paths
-
-
-def _save(fig: plt.Figure, out: Path) -> Path:
-    def write(tmp: Path) -> None:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
-
-    try:
-        return write_atomically(out, write)
-    finally:
-        plt.close(fig)
 
 
 def box_plots(
@@ -63,7 +50,8 @@ def box_plots(
     colors = _colors(planners)
     ncols = min(_COLUMNS, len(cases))
     nrows = math.ceil(len(cases) / ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 2.8 * nrows), squeeze=False)
+    fig = Figure(figsize=(3.2 * ncols, 2.8 * nrows))
+    axes = fig.subplots(nrows, ncols, squeeze=False)
     for ax, case in zip(axes.flat, cases, strict=False):
         data, labels = [], []
         for p in planners:
@@ -92,7 +80,7 @@ def box_plots(
     what = "time (s)" if metric == "time" else f"path length ({unit or 'world units'})"
     fig.suptitle(f"{what} per case", fontsize=10)
     fig.tight_layout()
-    return _save(fig, out)
+    return save_figure(fig, out)
 
 
 def success_plot(runs: Sequence[RunRow], out: Path) -> Path:
@@ -100,7 +88,8 @@ def success_plot(runs: Sequence[RunRow], out: Path) -> Path:
     cases, planners = _order(runs)
     colors = _colors(planners)
     width = 0.8 / len(planners)
-    fig, ax = plt.subplots(figsize=(max(4.0, 0.5 + 0.35 * len(cases) * len(planners)), 3.2))
+    fig = Figure(figsize=(max(4.0, 0.5 + 0.35 * len(cases) * len(planners)), 3.2))
+    ax = fig.add_subplot()
     x = np.arange(len(cases))
     for i, p in enumerate(planners):
         rates = []
@@ -113,7 +102,7 @@ def success_plot(runs: Sequence[RunRow], out: Path) -> Path:
     ax.set_ylabel("solved runs (%)")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title("success rate", fontsize=10)
-    return _save(fig, out)
+    return save_figure(fig, out)
 
 
 def path_pictures(
@@ -147,11 +136,8 @@ def path_pictures(
         if missing:
             title += f"\n(no path: {', '.join(missing)})"
         written.append(
-            write_atomically(
-                out / f"paths-{log_name(case)}.png",
-                lambda tmp, paths=paths, labels=labels, title=title: plot_paths(
-                    grid_map, paths, tmp, labels=labels, title=title
-                ),
+            plot_paths(
+                grid_map, paths, out / f"paths-{log_name(case)}.png", labels=labels, title=title
             )
         )
     return written
