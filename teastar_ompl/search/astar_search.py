@@ -297,19 +297,7 @@ class AstarSearch:
                 grid.blocked, grid.stride, self._goal, self.eight, self.weight, self._table
             )
         astar_begin(
-            grid.stride,
-            ws.g,
-            ws.stamp,
-            ws.state,
-            ws.heap_pos,
-            ws.heap_node,
-            ws.heap_key,
-            ws.ctl,
-            self._start,
-            self._goal,
-            self.eight,
-            self.weight,
-            self._table,
+            grid.stride, *ws.arrays, self._start, self._goal, self.eight, self.weight, self._table
         )
         self.time_s = time.perf_counter() - t0
 
@@ -332,13 +320,7 @@ class AstarSearch:
         status = astar_run(
             grid.moves,
             grid.stride,
-            ws.g,
-            ws.stamp,
-            ws.state,
-            ws.heap_pos,
-            ws.heap_node,
-            ws.heap_key,
-            ws.ctl,
+            *ws.arrays,
             self.eight,
             self.weight,
             self._table,

@@ -69,6 +69,20 @@ class Workspace:
         self.owner = owner
 
     @property
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The arrays in the order the A* kernels take them: g, stamp, state, heap position,
+        heap node, heap key, ctl."""
+        return (
+            self.g,
+            self.stamp,
+            self.state,
+            self.heap_pos,
+            self.heap_node,
+            self.heap_key,
+            self.ctl,
+        )
+
+    @property
     def nbytes(self) -> int:
         """Memory held by the per-cell arrays."""
         return sum(
