@@ -297,10 +297,12 @@ def test_budget_on_a_3000_maze(planner_class: type) -> None:
     ss.setPlanner(planner)
     ss.setup()
     t0 = time.perf_counter()
-    status = ss.solve(ob.timedPlannerTerminationCondition(0.5))
+    # 0.3 s: flooding the ~8 M free cells takes ~0.75 s at 90 ns an expansion, so the budget
+    # ends first even on a quiet machine
+    status = ss.solve(ob.timedPlannerTerminationCondition(0.3))
     elapsed = time.perf_counter() - t0
     assert status.getStatus() == S.TIMEOUT
-    assert elapsed < 0.6
+    assert elapsed < 0.4
     assert not ss.haveSolutionPath()
     assert int(planner.last_run["grid expansions INTEGER"]) > 0
     del ss, planner, status, grid_map
