@@ -277,11 +277,12 @@ class AstarSearch:
         weight: float = 1.0,
         precompute_heuristic: bool = False,
     ) -> None:
+        # The clock covers the checks too, as TEA*'s does for its A* part, so the two compare.
+        t0 = time.perf_counter()
         grid.require_free("start", start)
         grid.require_free("goal", goal)
         if not (math.isfinite(weight) and weight >= 1.0):
             raise ValueError(f"heuristic weight must be a number >= 1, got {weight}")
-        t0 = time.perf_counter()
         self.grid = grid
         self.eight = check_connectivity(connectivity)
         self.weight = float(weight)
