@@ -50,10 +50,7 @@ def load_planner_set(path: str | Path, check: bool = True) -> PlannerSet:
     an unknown planner or a bad setting is reported (one line naming the file) before any
     benchmark starts."""
     path = Path(path)
-    doc = read_toml(path)
-    unknown = sorted(set(doc) - {"name", "description", "planners"})
-    if unknown:
-        raise ScenarioError(f"{path}: unknown key(s) {', '.join(unknown)}")
+    doc = read_toml(path, {"name", "description", "planners"})
     table = doc.get("planners")
     if not isinstance(table, dict) or not table:
         raise ScenarioError(f"{path}: no planners (add [planners.LABEL] tables with a type)")

@@ -88,17 +88,22 @@ class Problem:
         return GridMap.load(self.map_path, **self.map_options)
 
 
-def read_toml(path: Path) -> dict[str, Any]:
-    """A TOML file as a dict; ScenarioError naming the file for a missing or malformed one."""
+def read_toml(path: Path, keys: set[str] | None = None) -> dict[str, Any]:
+    """A TOML file as a dict; ScenarioError naming the file for a missing or malformed one, or
+    one with top-level keys outside ``keys`` (when given)."""
     try:
         with open(path, "rb") as f:
-            return tomllib.load(f)
+            doc = tomllib.load(f)
     except FileNotFoundError:
         raise ScenarioError(f"{path}: no such file") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: malformed TOML: {exc}") from None
+    unknown = sorted(set(doc) - keys) if keys is not None else []
+    if unknown:
+        raise ScenarioError(f"{path}: unknown key(s) {', '.join(unknown)}")
+    return doc
 
 
 def _point(value: Any, where: str) -> tuple[float, float]:
@@ -119,10 +124,7 @@ def _positive(value: Any, where: str, kind: type) -> Any:
 
 
 def _toml_problem(path: Path) -> Problem:
-    doc = read_toml(path)
-    unknown = sorted(set(doc) - _TOP_KEYS)
-    if unknown:
-        raise ScenarioError(f"{path}: unknown key(s) {', '.join(unknown)}")
+    doc = read_toml(path, _TOP_KEYS)
     if not isinstance(doc.get("map"), str):
         raise ScenarioError(f"{path}: missing 'map' (the map file, relative to this file)")
     map_path = (path.parent / doc["map"]).resolve()
