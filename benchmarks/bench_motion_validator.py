@@ -54,7 +54,6 @@ from teastar_ompl.maps import GridMap
 from teastar_ompl.maps.scenarios import read_scenarios, sample_scenarios
 from teastar_ompl.planners import PixelMotionValidator, make_setup, set_query
 from teastar_ompl.planners.registry import make_planner
-from teastar_ompl.planning import cells_to_world
 
 MAPS = ("maze512-1-0", "random512-10-0")
 PLANNER_MAPS = ("random512-10-0",)
@@ -264,7 +263,7 @@ def run_planners(
             planner = make_planner(name, si)
             ss.setPlanner(planner)
             for s in scenarios:
-                (sx, sy), (gx, gy) = cells_to_world(grid_map, [s.start, s.goal])
+                (sx, sy), (gx, gy) = grid_map.cell_centers([s.start, s.goal])
                 set_query(ss, (sx, sy), (gx, gy))
                 for _ in range(runs):
                     ss.clear()

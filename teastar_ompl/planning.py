@@ -51,7 +51,6 @@ def run_search(
 ) -> SearchResult:
     """Run ``planner`` ("astar" or "teastar") between two cells."""
     if planner == "astar":
-        settings.pop("proximity", None)
         return astar(grid, start, goal, **settings)
     if planner == "teastar":
         return teastar(grid, start, goal, **settings)
@@ -84,14 +83,6 @@ class MapPlan:
         return self.result.found
 
 
-def cells_to_world(grid_map: GridMap, cells: np.ndarray) -> np.ndarray:
-    """World coordinates of the centres of (col, row) cells."""
-    cells = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
-    x = grid_map.origin[0] + grid_map.resolution * (cells[:, 0] + 0.5)
-    y = grid_map.origin[1] + grid_map.resolution * (grid_map.height - cells[:, 1] - 0.5)
-    return np.stack([x, y], axis=1)
-
-
 def plan(
     grid_map: GridMap,
     start_xy: tuple[float, float],
@@ -112,12 +103,12 @@ def plan(
     elapsed = time.perf_counter() - t0
     switch = None
     if isinstance(result, TeastarResult) and result.switch is not None:
-        sx, sy = cells_to_world(grid_map, np.array([result.switch]))[0]
+        sx, sy = grid_map.cell_centers([result.switch])[0]
         switch = (float(sx), float(sy))
     return MapPlan(
         planner=planner,
         result=result,
-        path=cells_to_world(grid_map, result.waypoints),
+        path=grid_map.cell_centers(result.waypoints),
         length=result.length * grid_map.resolution,
         time_s=elapsed,
         switch=switch,

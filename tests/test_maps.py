@@ -536,3 +536,9 @@ def test_distance_field_details() -> None:
     assert field[0, 3] == pytest.approx(2.0 * math.sqrt(13), rel=1e-15)
     empty = GridMap.from_array(np.zeros((2, 3))).distance_field()
     assert np.isinf(empty).all() and empty.shape == (2, 3)
+
+
+def test_cell_centers_is_cell_center_for_many_cells() -> None:
+    grid = GridMap.from_array(np.zeros((4, 6), dtype=bool), resolution=0.5, origin=(-1.0, 2.0))
+    cells = [(0, 0), (5, 3), (2, 1)]
+    np.testing.assert_allclose(grid.cell_centers(cells), [grid.cell_center(*c) for c in cells])

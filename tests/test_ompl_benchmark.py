@@ -22,7 +22,6 @@ from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps import GridMap, read_scenarios
 from teastar_ompl.planners import GridAstar, TEAstar, make_setup, set_query
 from teastar_ompl.planners.experiment import record_extras
-from teastar_ompl.planning import cells_to_world
 
 ou.setLogLevel(ou.LOG_NONE)
 
@@ -33,7 +32,7 @@ RUNS = 3
 
 
 def _query(ss: og.SimpleSetup) -> None:
-    (sx, sy), (gx, gy) = cells_to_world(ARENA, [SCENARIO.start, SCENARIO.goal])
+    (sx, sy), (gx, gy) = ARENA.cell_centers([SCENARIO.start, SCENARIO.goal])
     set_query(ss, (sx, sy), (gx, gy))
 
 

@@ -29,7 +29,6 @@ from teastar_ompl.planners import (
     set_query,
 )
 from teastar_ompl.planners.registry import EXCLUDED, PLANNERS, make_planner
-from teastar_ompl.planning import cells_to_world
 from teastar_ompl.search import DEFAULT_PROXIMITY
 
 ou.setLogLevel(ou.LOG_NONE)
@@ -42,7 +41,7 @@ OURS = (GridAstar, TEAstar)
 
 
 def world(grid_map: GridMap, cell: tuple[int, int]) -> tuple[float, float]:
-    x, y = cells_to_world(grid_map, np.array([cell]))[0]
+    x, y = grid_map.cell_centers(np.array([cell]))[0]
     return float(x), float(y)
 
 

@@ -33,7 +33,7 @@ from teastar_ompl.maps.scenarios import (
     read_scenarios,
     sample_scenarios,
 )
-from teastar_ompl.planning import cells_to_world, query_cell
+from teastar_ompl.planning import query_cell
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -174,7 +174,7 @@ def _scen_problem(path: Path, sample: int | None) -> Problem:
     check_scenarios(scenarios, grid_map, path)
     cases = []
     for i, s in enumerate(scenarios):
-        start, goal = cells_to_world(grid_map, [s.start, s.goal])
+        start, goal = grid_map.cell_centers([s.start, s.goal])
         cases.append(
             Case(
                 f"b{s.bucket:03d}-{i:04d}",

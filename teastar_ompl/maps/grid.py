@@ -92,6 +92,13 @@ class GridMap:
             self.origin[1] + self.resolution * (self.height - row - 0.5),
         )
 
+    def cell_centers(self, cells: Any) -> np.ndarray:
+        """World (x, y) of the centres of many (col, row) cells, as an (n, 2) array."""
+        cells = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
+        x = self.origin[0] + self.resolution * (cells[:, 0] + 0.5)
+        y = self.origin[1] + self.resolution * (self.height - cells[:, 1] - 0.5)
+        return np.stack([x, y], axis=1)
+
     def world_to_cell(self, x: float, y: float) -> tuple[int, int]:
         """The (col, row) of the cell holding world point (x, y); may lie outside the map.
 

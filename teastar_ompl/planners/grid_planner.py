@@ -32,7 +32,7 @@ import ompl.util as ou
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps.grid import GridMap
 from teastar_ompl.planners.space import default_resolution, discretise, grid_map_of, space_bounds
-from teastar_ompl.planning import cells_to_world, search_grid
+from teastar_ompl.planning import search_grid
 from teastar_ompl.search import SearchGrid, SearchResult, SearchStatus, warm_up
 
 Status = ob.PlannerStatus
@@ -302,7 +302,7 @@ class GridPlanner(ob.Planner):
             ou.OMPL_INFORM(f"{self.NAME}: the grid holds no path")
             return Status.INFEASIBLE
 
-        waypoints = [start.xy, *map(tuple, cells_to_world(grid_map, result.waypoints)), goal_q.xy]
+        waypoints = [start.xy, *map(tuple, grid_map.cell_centers(result.waypoints)), goal_q.xy]
         return self._add_solution(pdef, si, goal, waypoints)
 
     @staticmethod

@@ -6,7 +6,6 @@ from typing import ClassVar
 
 from teastar_ompl.maps.grid import GridMap
 from teastar_ompl.planners.grid_planner import COMMON_SETTINGS, GridPlanner, Setting, _real
-from teastar_ompl.planning import cells_to_world
 from teastar_ompl.search import DEFAULT_PROXIMITY, SearchGrid, TeastarResult, TeastarSearch
 
 TEASTAR_SETTINGS = (
@@ -46,7 +45,7 @@ class TEAstar(GridPlanner):
         run["teastar mode VARCHAR(16)"] = result.mode
         run["teastar straight length REAL"] = repr(result.straight_length * grid_map.resolution)
         if result.switch is not None:
-            sx, sy = cells_to_world(grid_map, [result.switch])[0]
+            sx, sy = grid_map.cell_centers([result.switch])[0]
             run["teastar switch x REAL"] = repr(float(sx))
             run["teastar switch y REAL"] = repr(float(sy))
         for phase, seconds in result.phase_times.items():
