@@ -5,7 +5,7 @@ Python layer validates input, keeps the workspace and shapes the results.
 """
 
 from teastar_ompl.search.astar_search import AstarSearch, astar
-from teastar_ompl.search.grid import SearchGrid
+from teastar_ompl.search.search_grid import SearchGrid
 from teastar_ompl.search.line_of_sight import line_cells, line_clear, point_segment_clear
 from teastar_ompl.search.result import SearchResult, SearchStatus, TeastarResult
 from teastar_ompl.search.teastar_search import DEFAULT_PROXIMITY, TeastarSearch, teastar

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from teastar_ompl.search.grid import (
+from teastar_ompl.search.search_grid import (
     CTL_EXPANSIONS,
     CTL_GOAL,
     CTL_HEAP_SIZE,

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from teastar_ompl.search.grid import SearchGrid
+from teastar_ompl.search.search_grid import SearchGrid
 
 # How close two boundary crossings must be to count as one vertex crossing; conservative for
 # arbitrary points, exact (zero) for cell centres, whose crossing ratios divide exactly.

@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from teastar_ompl.search.astar_search import AstarSearch
-from teastar_ompl.search.grid import SearchGrid
+from teastar_ompl.search.search_grid import SearchGrid
 from teastar_ompl.search.line_of_sight import centres_clear, trace_centres
 from teastar_ompl.search.result import SearchStatus, TeastarResult
 

@@ -6,12 +6,20 @@ no bounds checks: cell (col c, row r) lives at flat index ``(r + 1) * stride + (
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 from numba import njit
+
+from teastar_ompl.errors import MapError, QueryError
 
 #: ``ctl`` slots shared by the A* kernels (an int64 array keeps kernel state between slices).
 CTL_STAMP, CTL_HEAP_SIZE, CTL_START, CTL_GOAL, CTL_STATUS, CTL_EXPANSIONS = range(6)
 CTL_SIZE = 6
+#: Most cells a padded grid may have: the workspace holds cell indices and heap positions as
+#: int32 (4 bytes a cell each, not 8, to keep the workspace within 32 bytes a cell).
+MAX_PADDED_CELLS = 2**31 - 1
 
 
 # Moves: 4 orthogonal first, then 4 diagonal (column step, row step; rows grow downwards).
@@ -105,15 +113,22 @@ class SearchGrid:
     def __init__(self, occupied: np.ndarray) -> None:
         occ = np.asarray(occupied, dtype=bool)
         if occ.ndim != 2 or occ.size == 0:
-            raise ValueError(f"a search grid needs a non-empty 2-D array, got shape {occ.shape}")
+            raise MapError(f"a search grid needs a non-empty 2-D array, got shape {occ.shape}")
         self.height, self.width = (int(n) for n in occ.shape)
         self.stride = self.width + 2
+        padded_cells = (self.height + 2) * self.stride
+        if padded_cells > MAX_PADDED_CELLS:
+            raise MapError(
+                f"a {self.width} x {self.height} grid is too large to search: with its border "
+                f"it has {padded_cells:,} cells, above the limit of {MAX_PADDED_CELLS:,} (2^31 - 1)"
+            )
         padded = np.ones((self.height + 2, self.stride), dtype=np.uint8)
         padded[1:-1, 1:-1] = occ
         self.blocked = padded.ravel()
         # Made here, not in the first search, so that no search's time includes it.
         self.moves = legal_moves(self.blocked, self.stride)
         self._workspace: Workspace | None = None
+        self._derived: dict[str, Any] = {}
 
     @property
     def workspace(self) -> Workspace:
@@ -121,6 +136,13 @@ class SearchGrid:
         if self._workspace is None:
             self._workspace = Workspace(self.blocked.size)
         return self._workspace
+
+    def derived(self, key: str, build: Callable[[SearchGrid], Any]) -> Any:
+        """Data a kernel derives from this grid once (``build(self)`` on first use under
+        ``key``) and keeps with it, such as jump point search's packed rows."""
+        if key not in self._derived:
+            self._derived[key] = build(self)
+        return self._derived[key]
 
     def index(self, col: int, row: int) -> int:
         """Flat index of cell (col, row)."""
@@ -140,7 +162,7 @@ class SearchGrid:
         return self.contains(col, row) and not self.blocked[self.index(col, row)]
 
     def require_free(self, name: str, cell: tuple[int, int]) -> None:
-        """ValueError naming ``name`` unless ``cell`` is inside the grid and free."""
+        """QueryError naming ``name`` unless ``cell`` is inside the grid and free."""
         if not self.is_free(*cell):
             where = "outside the grid" if not self.contains(*cell) else "on an obstacle"
-            raise ValueError(f"{name} cell {tuple(cell)} is {where}")
+            raise QueryError(f"{name} cell {tuple(cell)} is {where}")
