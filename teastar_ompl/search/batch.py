@@ -1,0 +1,401 @@
+"""Many queries on one grid in one compiled call: A*, JPS or TEA* (with either from S).
+
+`solve_many` checks every query at once with numpy, then one numba loop runs them all, so a
+query costs no Python: no driver objects, no result objects, no dispatch. Each query's time is
+taken inside the loop by ``clock_gettime(CLOCK_MONOTONIC)``, called from nopython code through
+an LLVM declaration (`_clock_ns`): numba has no ``time`` functions in nopython mode, and a
+ctypes function pointer would stop the kernel from being cached, whereas a declared C symbol is
+resolved again when the cached code is loaded. One call costs about 20 ns (vDSO).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+from teastar_ompl.errors import QueryError, TeastarError
+from teastar_ompl.search.astar_search import astar_begin, astar_run, fill_heuristic
+from teastar_ompl.search.bitrows import packed
+from teastar_ompl.search.jps_search import FOUND, jps_begin, jps_run, jps_settings
+from teastar_ompl.search.line_of_sight import trace_centres
+from teastar_ompl.search.search_grid import CTL_EXPANSIONS, CTL_STAMP, SearchGrid
+from teastar_ompl.search.teastar_search import switch_index
+
+#: TEA* modes by code, as `TeastarResult.mode` names them.
+MODES = ("astar", "straight", "switched")
+PLANNERS = ("astar", "jps", "teastar")
+SEARCHES = ("astar", "jps")
+_MONOTONIC = {"linux": 1, "darwin": 6}.get(sys.platform)  # CLOCK_MONOTONIC's number
+_STAMP_WRAP = np.iinfo(np.uint32).max
+_NO_TABLE = np.empty(0, dtype=np.float64)
+
+
+@intrinsic
+def _clock_ns(typingctx):
+    """Nanoseconds of the monotonic clock (0 where the platform has no clock_gettime)."""
+
+    def codegen(context, builder, sig, args):
+        i32, i64 = ir.IntType(32), ir.IntType(64)
+        if _MONOTONIC is None:
+            return ir.Constant(i64, 0)
+        timespec = ir.LiteralStructType([i64, i64])
+        fnty = ir.FunctionType(i32, [i32, timespec.as_pointer()])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "clock_gettime")
+        ts = cgutils.alloca_once(builder, timespec)
+        builder.call(fn, [ir.Constant(i32, _MONOTONIC), ts])
+        sec = builder.load(cgutils.gep_inbounds(builder, ts, 0, 0))
+        nsec = builder.load(cgutils.gep_inbounds(builder, ts, 0, 1))
+        return builder.add(builder.mul(sec, ir.Constant(i64, 1_000_000_000)), nsec)
+
+    return types.int64(), codegen
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _fresh_stamp(stamp, ctl):
+    # as Workspace.next_stamp: a new stamp makes every cell's entries stale at once
+    s = ctl[CTL_STAMP] + 1
+    if s >= _STAMP_WRAP:
+        stamp[:] = 0
+        s = 1
+    ctl[:] = 0
+    ctl[CTL_STAMP] = s
+
+
+@njit(cache=True, nogil=True)
+def _search(
+    use_jps,
+    blocked,
+    moves,
+    rows,
+    cols,
+    lines,
+    stride,
+    g,
+    stamp,
+    state,
+    heap_pos,
+    heap_node,
+    heap_key,
+    ctl,
+    start,
+    goal,
+    eight,
+    weight,
+    hfull,
+):
+    """One whole search from ``start`` to ``goal``: (length or inf, expansions)."""
+    _fresh_stamp(stamp, ctl)
+    big = np.int64(1) << 62
+    if use_jps:
+        jps_begin(stride, g, stamp, state, heap_pos, heap_node, heap_key, ctl, start, goal, weight)
+        status = jps_run(
+            blocked,
+            moves,
+            rows,
+            cols,
+            lines,
+            stride,
+            g,
+            stamp,
+            state,
+            heap_pos,
+            heap_node,
+            heap_key,
+            ctl,
+            weight,
+            big,
+        )
+    else:
+        if hfull.size > 0:
+            fill_heuristic(blocked, stride, goal, eight, weight, hfull)
+        astar_begin(
+            stride,
+            g,
+            stamp,
+            state,
+            heap_pos,
+            heap_node,
+            heap_key,
+            ctl,
+            start,
+            goal,
+            eight,
+            weight,
+            hfull,
+        )
+        status = astar_run(
+            moves,
+            stride,
+            g,
+            stamp,
+            state,
+            heap_pos,
+            heap_node,
+            heap_key,
+            ctl,
+            eight,
+            weight,
+            hfull,
+            big,
+        )
+    length = g[goal] if status == FOUND else np.inf
+    return length, ctl[CTL_EXPANSIONS]
+
+
+@njit(cache=True, nogil=True)
+def solve_kernel(
+    teastar,
+    use_jps,
+    proximity,
+    blocked,
+    moves,
+    rows,
+    cols,
+    lines,
+    stride,
+    g,
+    stamp,
+    state,
+    heap_pos,
+    heap_node,
+    heap_key,
+    ctl,
+    queries,
+    eight,
+    weight,
+    hfull,
+    cells,
+    lengths,
+    expansions,
+    times,
+    modes,
+    switches,
+):
+    """Solve every query (rows of start col, row, goal col, row); results into the arrays.
+
+    Plain search unless ``teastar``; TEA* writes each query's mode code (`MODES`) and its
+    switching point (-1, -1 in plain-search mode). ``cells`` has room for the longest line.
+    """
+    t_prev = _clock_ns()
+    for i in range(queries.shape[0]):
+        c0 = queries[i, 0]
+        r0 = queries[i, 1]
+        c1 = queries[i, 2]
+        r1 = queries[i, 3]
+        start = (r0 + 1) * stride + c0 + 1
+        goal = (r1 + 1) * stride + c1 + 1
+        origin = start
+        straight = 0.0
+        mode = 0
+        if teastar and math.sqrt((c1 - c0) ** 2 + (r1 - r0) ** 2) >= proximity:
+            n, clear = trace_centres(blocked, stride, c0, r0, c1, r1, cells)
+            if clear:
+                mode = 1
+                origin = goal
+            else:
+                mode = 2
+                origin = cells[switch_index(blocked, stride, c0, r0, cells, n)]
+            straight = math.sqrt((origin % stride - 1 - c0) ** 2 + (origin // stride - 1 - r0) ** 2)
+        if mode == 1:
+            length, expanded = straight, 0
+        else:
+            length, expanded = _search(
+                use_jps,
+                blocked,
+                moves,
+                rows,
+                cols,
+                lines,
+                stride,
+                g,
+                stamp,
+                state,
+                heap_pos,
+                heap_node,
+                heap_key,
+                ctl,
+                origin,
+                goal,
+                eight,
+                weight,
+                hfull,
+            )
+            length += straight
+        lengths[i] = length
+        expansions[i] = expanded
+        modes[i] = mode
+        switches[i, 0] = origin % stride - 1 if mode else -1
+        switches[i, 1] = origin // stride - 1 if mode else -1
+        t = _clock_ns()
+        times[i] = (t - t_prev) * 1e-9
+        t_prev = t
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """What `solve_many` returns, one entry a query.
+
+    Attributes:
+        lengths: path lengths in cells (``inf`` where the goal cannot be reached).
+        expansions: nodes expanded (jump points for JPS; TEA*: by its search from S only).
+        times_s: each query's wall time inside the compiled loop (monotonic clock; zeros on
+            a platform without clock_gettime).
+        wall_s, cpu_s: wall and thread CPU time of the whole call, checks included.
+        mode: TEA* only, each query's mode (``"astar"``, ``"straight"``, ``"switched"``);
+            empty for A* and JPS.
+        switch: TEA* only, (n, 2) switching points as (col, row); (-1, -1) in ``"astar"``
+            mode, the goal in ``"straight"`` mode.
+    """
+
+    lengths: np.ndarray
+    expansions: np.ndarray
+    times_s: np.ndarray
+    wall_s: float
+    cpu_s: float
+    mode: np.ndarray
+    switch: np.ndarray
+
+    @property
+    def found(self) -> np.ndarray:
+        """Which queries reached their goal."""
+        return np.isfinite(self.lengths)
+
+
+def batch_settings(planner: str, settings: dict[str, Any]) -> dict[str, Any]:
+    """``settings`` checked for ``planner``, defaults filled in; TeastarError if bad."""
+    from teastar_ompl.search import DEFAULT_PROXIMITY  # the package's, wherever it lives
+
+    if planner not in PLANNERS:
+        raise TeastarError(f"unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
+    allowed = {
+        "astar": {"connectivity", "weight", "precompute_heuristic"},
+        "jps": {"connectivity", "weight"},
+        "teastar": {"proximity", "search", "connectivity", "weight", "precompute_heuristic"},
+    }[planner]
+    unknown = sorted(set(settings) - allowed)
+    if unknown:
+        raise TeastarError(f"{planner} takes no setting {unknown[0]!r}")
+    out = {
+        "search": "jps" if planner == "jps" else "astar",
+        "connectivity": 8,
+        "weight": 1.0,
+        "precompute_heuristic": False,
+        "proximity": DEFAULT_PROXIMITY,
+    } | settings
+    if out["search"] not in SEARCHES:
+        raise TeastarError(f"unknown search {out['search']!r}; choose 'astar' or 'jps'")
+    if out["search"] == "jps":
+        out["weight"] = jps_settings(out["connectivity"], out["weight"])
+        if out["precompute_heuristic"]:
+            raise TeastarError("precompute_heuristic applies to A* only, not to jump point search")
+    elif out["connectivity"] not in (4, 8):
+        raise TeastarError(f"connectivity must be 4 or 8, got {out['connectivity']}")
+    elif not (math.isfinite(out["weight"]) and out["weight"] >= 1.0):
+        raise TeastarError(f"heuristic weight must be a number >= 1, got {out['weight']}")
+    if not (math.isfinite(out["proximity"]) and out["proximity"] >= 0):
+        raise TeastarError(f"proximity threshold must be a number >= 0, got {out['proximity']}")
+    return out
+
+
+def check_queries(grid: SearchGrid, queries: np.ndarray) -> np.ndarray:
+    """``queries`` as an (n, 4) int64 array; QueryError naming the first row whose start or
+    goal is outside the grid or blocked."""
+    q = np.asarray(queries)
+    if q.ndim != 2 or q.shape[1] != 4 or not (q.size == 0 or np.issubdtype(q.dtype, np.integer)):
+        raise QueryError(f"queries must be an (n, 4) integer array, got {q.dtype} {q.shape}")
+    q = q.astype(np.int64, copy=False)
+    cols, rows = q[:, 0::2], q[:, 1::2]
+    inside = (cols >= 0) & (cols < grid.width) & (rows >= 0) & (rows < grid.height)
+    flat = np.where(inside, (rows + 1) * grid.stride + cols + 1, 0)  # 0: a border cell
+    ok = inside & (grid.blocked[flat] == 0)
+    bad = np.flatnonzero(~ok.all(axis=1))
+    if bad.size:
+        i = int(bad[0])
+        end = 0 if not ok[i, 0] else 1
+        name = ("start", "goal")[end]
+        cell = (int(q[i, 2 * end]), int(q[i, 2 * end + 1]))
+        where = "outside the grid" if not inside[i, end] else "on an obstacle"
+        raise QueryError(f"query {i}: {name} cell {cell} is {where}")
+    return np.ascontiguousarray(q)
+
+
+def solve_many(
+    grid: SearchGrid, queries: np.ndarray, planner: str = "astar", **settings: Any
+) -> BatchResult:
+    """Solve every query of ``queries`` ((n, 4) ints: start col, row, goal col, row) on
+    ``grid`` in one compiled call.
+
+    Args:
+        planner: ``"astar"``, ``"jps"`` or ``"teastar"``.
+        settings: as the one-query drivers take them: ``connectivity``, ``weight``,
+            ``precompute_heuristic`` (A*); ``weight`` (JPS); and for TEA* ``proximity`` and
+            ``search`` (``"astar"`` or ``"jps"``, its search from the switching point).
+
+    The results equal those of `astar`, `jps_search.jps` and `teastar` one by one. The grid's
+    workspace is taken over (a search running on it goes stale).
+
+    Raises:
+        QueryError: a start or goal outside the grid or blocked (the first such row).
+        TeastarError: a bad setting.
+    """
+    t0, c0 = time.perf_counter(), time.thread_time()
+    s = batch_settings(planner, settings)
+    q = check_queries(grid, queries)
+    n = q.shape[0]
+    use_jps = s["search"] == "jps"
+    bits = packed(grid) if use_jps else None
+    ws = grid.workspace
+    ws.next_stamp(q)  # claims the workspace; the kernel stamps each query afresh
+    hfull = _NO_TABLE
+    if s["precompute_heuristic"]:
+        hfull = np.zeros(grid.blocked.size, dtype=np.float64)
+    teastar = planner == "teastar"
+    lengths = np.empty(n, dtype=np.float64)
+    expansions = np.empty(n, dtype=np.int64)
+    times = np.empty(n, dtype=np.float64)
+    modes = np.empty(n, dtype=np.int8)
+    switches = np.empty((n, 2), dtype=np.int64)
+    no_bits = np.zeros(1, dtype=np.uint64)
+    solve_kernel(
+        teastar,
+        use_jps,
+        float(s["proximity"]) if teastar else 0.0,
+        grid.blocked,
+        grid.moves,
+        bits.rows if bits else no_bits,
+        bits.cols if bits else no_bits,
+        bits.lines if bits else 0,
+        grid.stride,
+        *ws.arrays,
+        q,
+        s["connectivity"] == 8,
+        float(s["weight"]),
+        hfull,
+        np.empty(grid.width + grid.height + 1 if teastar else 0, dtype=np.int64),
+        lengths,
+        expansions,
+        times,
+        modes,
+        switches,
+    )
+    if _MONOTONIC is None:
+        times[:] = 0.0
+    mode = np.array(MODES)[modes] if teastar else np.empty(0, dtype="<U8")
+    return BatchResult(
+        lengths,
+        expansions,
+        times,
+        time.perf_counter() - t0,
+        time.thread_time() - c0,
+        mode,
+        switches if teastar else np.empty((0, 2), dtype=np.int64),
+    )

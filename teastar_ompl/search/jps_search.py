@@ -1,0 +1,626 @@
+"""Jump point search (JPS): compiled kernel and a resumable Python driver.
+
+Optimal on 8-connected grids under the Moving AI rule (diagonal sqrt 2, no corner cutting: a
+diagonal move needs both orthogonal cells free), as our A* is. The kernel follows the
+block-based variant of "Improving Jump Point Search" (Harabor and Grastien, ICAPS 2014;
+warthog's jps2):
+
+* straight jumps scan 63 cells a step in packed bit rows (`bitrows`; the column copy for
+  north and south): with no corner cutting, a cell reached moving east is a jump point when
+  the cell above (below) it is free and the one above (below) the cell before it is blocked;
+* diagonals are not nodes: a diagonal is walked to its end and the jump points its straight
+  scans find are pushed directly, each with the expanded node as parent, so every node but
+  the start is entered moving straight, and its turning cell is implied by the two ends;
+* before its successors, an expanded node tries the goal itself: if the goal lies in one of
+  its successor directions and the octile path to it (diagonal first, then straight) is clear,
+  the goal is its only successor (that path costs exactly the heuristic, the least possible).
+
+The open list is a lazy 4-ary heap (entries of closed nodes are skipped when popped), which
+frees the workspace's heap-position array to hold each node's parent. Memory, bytes a padded
+cell: the A* workspace reused as is (g 8, stamp 4, state 1, parent 4 in the heap-position
+array, heap node 4, heap key 8 = 29), the grid's own blocked and moves (2), and the two packed
+copies (2 bits = 0.25, plus 48 bytes a grid): 31.25 of the 32 allowed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+from numba import njit
+from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
+
+from teastar_ompl.errors import TeastarError
+from teastar_ompl.search.astar_search import AstarSearch
+from teastar_ompl.search.bitrows import FRONT, PackedGrid, packed, window
+from teastar_ompl.search.result import SearchResult, SearchStatus, not_found, turning_points
+from teastar_ompl.search.search_grid import (
+    CTL_EXPANSIONS,
+    CTL_GOAL,
+    CTL_HEAP_SIZE,
+    CTL_STAMP,
+    CTL_START,
+    CTL_STATUS,
+    DCOL,
+    DROW,
+    SearchGrid,
+)
+
+SQRT2 = math.sqrt(2.0)
+U = np.uint64  # unsigned indices: numba skips its negative-index check (see astar_search)
+TIE = 1e-10  # the A* kernel's tie-break: keys (1 - TIE) g + h, deeper nodes first
+CLOSED = np.uint8(0x10)
+DIR_MASK = 0x0F
+NO_DIR = np.uint8(0x08)  # the start: entered from nowhere, all eight directions open
+RUNNING, FOUND, NO_PATH = (int(s) for s in SearchStatus)
+_ONE = np.uint64(1)
+_TOP = np.uint64(1 << 63)
+
+# For a straight direction d (0 E, 1 W, 2 S, 3 N, as DCOL/DROW): its two perpendicular
+# directions and the diagonal between d and each, which become successors when forced.
+SIDE_A = np.array([3, 3, 0, 0], dtype=np.int64)
+DIAG_A = np.array([5, 7, 4, 5], dtype=np.int64)
+SIDE_B = np.array([2, 2, 1, 1], dtype=np.int64)
+DIAG_B = np.array([4, 6, 6, 7], dtype=np.int64)
+
+
+# -- word scans ---------------------------------------------------------------------------------
+@njit(cache=True, nogil=True, inline="always")
+def _jump_up(bits, x, line):
+    """Scan towards higher bits from the cell at bit ``x`` (east in rows, south in columns).
+
+    Returns the distance to the first jump point (> 0), or minus the distance to the first
+    blocked cell (< 0). ``line`` is the line length: the neighbouring lines are ``x -+ line``.
+    """
+    d = 0
+    while True:
+        r = window(bits, x + d)
+        a = window(bits, x + d - line)
+        b = window(bits, x + d + line)
+        # bit i > 0: a blocked cell ahead, or a free side cell after a blocked one
+        stop = ((a & ~(a << _ONE)) | (b & ~(b << _ONE)) | ~r) & ~_ONE
+        if stop:
+            t = trailing_zeros(stop)
+            if (r >> t) & _ONE:
+                return d + np.int64(t)
+            return -(d + np.int64(t))
+        d += 63  # bit 63 becomes the next window's bit 0 (its side cells' predecessor)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _jump_down(bits, x, line):
+    """As `_jump_up`, towards lower bits (west in rows, north in columns)."""
+    d = 0
+    while True:
+        base = x - d - 63  # the window's bit 63 is the cell d steps from x
+        r = window(bits, base)
+        a = window(bits, base - line)
+        b = window(bits, base + line)
+        stop = ((a & ~(a >> _ONE)) | (b & ~(b >> _ONE)) | ~r) & ~_TOP
+        if stop:
+            t = leading_zeros(stop)
+            if (r >> (np.uint64(63) - t)) & _ONE:
+                return d + np.int64(t)
+            return -(d + np.int64(t))
+        d += 63
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _free_run(bits, x, up):
+    """Distance from the cell at bit ``x`` to the first blocked cell, up or down the line."""
+    d = 0
+    while True:
+        if up:
+            stop = ~window(bits, x + d) & ~_ONE
+            if stop:
+                return d + np.int64(trailing_zeros(stop))
+        else:
+            stop = ~window(bits, x - d - 63) & ~_TOP
+            if stop:
+                return d + np.int64(leading_zeros(stop))
+        d += 63
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _straight(rows, cols, lines, stride, u, d):
+    """Jump from padded cell ``u`` in straight direction ``d`` (see `_jump_up`)."""
+    if d == 0:
+        return _jump_up(rows, FRONT + u, stride)
+    if d == 1:
+        return _jump_down(rows, FRONT + u, stride)
+    x = FRONT + (u % stride) * lines + u // stride
+    if d == 2:
+        return _jump_up(cols, x, lines)
+    return _jump_down(cols, x, lines)
+
+
+# -- lazy 4-ary heap ----------------------------------------------------------------------------
+@njit(cache=True, nogil=True, inline="always")
+def _heap_push(heap_node, heap_key, size, node, key):
+    i = size
+    while i > 0:
+        p = (i - 1) >> 2
+        if heap_key[U(p)] <= key:
+            break
+        heap_node[U(i)] = heap_node[U(p)]
+        heap_key[U(i)] = heap_key[U(p)]
+        i = p
+    heap_node[U(i)] = node
+    heap_key[U(i)] = key
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _heap_pop(heap_node, heap_key, size):
+    """Remove the top; ``size`` is the size before removal."""
+    top = heap_node[0]
+    size -= 1
+    if size > 0:
+        node = heap_node[U(size)]
+        key = heap_key[U(size)]
+        i = 0
+        while True:
+            first = 4 * i + 1
+            if first >= size:
+                break
+            m = first
+            mk = heap_key[U(first)]
+            last = min(first + 4, size)
+            for k in range(first + 1, last):
+                if heap_key[U(k)] < mk:
+                    mk = heap_key[U(k)]
+                    m = k
+            if mk >= key:
+                break
+            heap_node[U(i)] = heap_node[U(m)]
+            heap_key[U(i)] = mk
+            i = m
+        heap_node[U(i)] = node
+        heap_key[U(i)] = key
+    return top
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _octile(u, goal, stride, weight):
+    dx = abs(u % stride - goal % stride)
+    dy = abs(u // stride - goal // stride)
+    if dx < dy:
+        dx, dy = dy, dx
+    return weight * (dx + (SQRT2 - 1.0) * dy)
+
+
+@njit(cache=True, nogil=True)
+def _compact(g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weight):
+    """Drop stale entries (closed nodes, superseded keys) and re-heap; returns the new size.
+
+    Live entries are at most one an open node, fewer than the cells, so a full heap always
+    frees room: the heap never needs more than the workspace's one entry a cell.
+    """
+    n = 0
+    for i in range(size):
+        v = heap_node[i]
+        if state[v] & CLOSED or stamp[v] != cur:
+            continue
+        key = heap_key[i]
+        if key != (1.0 - TIE) * g[v] + _octile(v, goal, stride, weight):
+            continue
+        heap_node[n] = v
+        heap_key[n] = key
+        n += 1
+    size = 0
+    for i in range(n):  # re-heap in place: entry i only moves to slots < i
+        _heap_push(heap_node, heap_key, size, heap_node[i], heap_key[i])
+        size += 1
+    return size
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _relax(
+    g, stamp, state, parent, heap_node, heap_key, size, cur, goal, stride, weight, v, ng, d, u
+):
+    """Offer node ``v`` at cost ``ng``, entered moving ``d``, from ``u``; returns the heap size."""
+    if stamp[U(v)] != cur:
+        stamp[U(v)] = cur
+    elif ng >= g[U(v)] or state[U(v)] & CLOSED:
+        return size
+    g[U(v)] = ng
+    state[U(v)] = d
+    parent[U(v)] = u
+    if size == heap_node.size:
+        size = _compact(g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weight)
+    _heap_push(heap_node, heap_key, size, v, (1.0 - TIE) * ng + _octile(v, goal, stride, weight))
+    return size + 1
+
+
+# -- the kernel ---------------------------------------------------------------------------------
+@njit(cache=True, nogil=True)
+def jps_begin(stride, g, stamp, state, parent, heap_node, heap_key, ctl, start, goal, weight):
+    """Seed the open list with ``start``; the workspace's stamp must be fresh."""
+    cur = np.uint32(ctl[CTL_STAMP])
+    stamp[start] = cur
+    g[start] = 0.0
+    state[start] = NO_DIR
+    parent[start] = start
+    heap_node[0] = start
+    heap_key[0] = _octile(start, goal, stride, weight)
+    ctl[CTL_HEAP_SIZE] = 1
+    ctl[CTL_START] = start
+    ctl[CTL_GOAL] = goal
+    ctl[CTL_STATUS] = RUNNING
+    ctl[CTL_EXPANSIONS] = 0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _successor_dirs(blocked, moves, stride, u, din):
+    """Directions to search from ``u`` entered moving ``din``: the natural one and the forced
+    ones (a side cell is free where the cell beside the one before ``u`` is blocked), legal
+    moves only; all legal ones for the start."""
+    legal = np.int64(moves[U(u)])
+    if din == NO_DIR:
+        return legal
+    d = np.int64(din)
+    succ = np.int64(1) << d
+    behind = u - (DROW[d] * stride + DCOL[d])
+    a = SIDE_A[d]
+    if blocked[U(behind + DROW[a] * stride + DCOL[a])]:
+        succ |= (np.int64(1) << a) | (np.int64(1) << DIAG_A[d])
+    b = SIDE_B[d]
+    if blocked[U(behind + DROW[b] * stride + DCOL[b])]:
+        succ |= (np.int64(1) << b) | (np.int64(1) << DIAG_B[d])
+    return succ & legal
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _direction(u, v, stride):
+    """The octant direction (index into DCOL/DROW) from ``u`` towards ``v`` (u != v)."""
+    dx = v % stride - u % stride
+    dy = v // stride - u // stride
+    if dy == 0:
+        return 0 if dx > 0 else 1
+    if dx == 0:
+        return 2 if dy > 0 else 3
+    if dx > 0:
+        return 4 if dy > 0 else 5
+    return 6 if dy > 0 else 7
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _goal_cost(moves, rows, cols, lines, stride, u, goal):
+    """Length of the octile path from ``u`` to ``goal`` (diagonal first), or -1 if blocked."""
+    dx = goal % stride - u % stride
+    dy = goal // stride - u // stride
+    ax = abs(dx)
+    ay = abs(dy)
+    k = min(ax, ay)
+    y = u
+    if k > 0:
+        dd = _direction(u, u + (1 if dx > 0 else -1) + (stride if dy > 0 else -stride), stride)
+        off = DROW[dd] * stride + DCOL[dd]
+        for _ in range(k):
+            if not (moves[U(y)] >> dd) & 1:
+                return -1.0
+            y += off
+    m = max(ax, ay) - k
+    if m > 0:
+        if ax > ay:
+            run = _free_run(rows, FRONT + y, dx > 0)
+        else:
+            run = _free_run(cols, FRONT + (y % stride) * lines + y // stride, dy > 0)
+        if run <= m:
+            return -1.0
+    return k * SQRT2 + m
+
+
+@njit(cache=True, nogil=True)
+def jps_run(
+    blocked,
+    moves,
+    rows,
+    cols,
+    lines,
+    stride,
+    g,
+    stamp,
+    state,
+    parent,
+    heap_node,
+    heap_key,
+    ctl,
+    weight,
+    max_expansions,
+):
+    """Expand up to ``max_expansions`` jump points; returns the status (also kept in ``ctl``).
+
+    ``rows``/``cols`` are the grid's packed copies (`bitrows.PackedGrid`, ``lines`` its padded
+    height); ``parent`` is the workspace's heap-position array, which the lazy heap leaves free.
+    """
+    if ctl[CTL_STATUS] != RUNNING:
+        return ctl[CTL_STATUS]
+    cur = np.uint32(ctl[CTL_STAMP])
+    size = ctl[CTL_HEAP_SIZE]
+    goal = ctl[CTL_GOAL]
+    done = 0
+    status = RUNNING
+    while done < max_expansions:
+        u = -1
+        while size > 0:
+            u = _heap_pop(heap_node, heap_key, size)
+            size -= 1
+            if not state[U(u)] & CLOSED:
+                break
+            u = -1
+        if u < 0:
+            status = NO_PATH
+            break
+        state[U(u)] |= CLOSED
+        if u == goal:
+            status = FOUND
+            break
+        done += 1
+        gu = g[U(u)]
+        succ = _successor_dirs(blocked, moves, stride, u, state[U(u)] & DIR_MASK)
+        if (succ >> _direction(u, goal, stride)) & 1:
+            cost = _goal_cost(moves, rows, cols, lines, stride, u, goal)
+            if cost >= 0.0:
+                d = _direction(u, goal, stride)
+                size = _relax(
+                    g,
+                    stamp,
+                    state,
+                    parent,
+                    heap_node,
+                    heap_key,
+                    size,
+                    cur,
+                    goal,
+                    stride,
+                    weight,
+                    goal,
+                    gu + cost,
+                    np.uint8(d if d < 4 else 0),
+                    u,
+                )
+                continue
+        for d in range(4):  # straight
+            if (succ >> d) & 1:
+                n = _straight(rows, cols, lines, stride, u, d)
+                if n > 0:
+                    v = u + n * (DROW[d] * stride + DCOL[d])
+                    size = _relax(
+                        g,
+                        stamp,
+                        state,
+                        parent,
+                        heap_node,
+                        heap_key,
+                        size,
+                        cur,
+                        goal,
+                        stride,
+                        weight,
+                        v,
+                        gu + n,
+                        np.uint8(d),
+                        u,
+                    )
+        for dd in range(4, 8):  # diagonal: walk it, pushing what its straight scans find
+            if not (succ >> dd) & 1:
+                continue
+            h = 0 if DCOL[dd] > 0 else 1
+            vdir = 2 if DROW[dd] > 0 else 3
+            off = DROW[dd] * stride + DCOL[dd]
+            y = u
+            k = 0
+            while True:
+                y += off
+                k += 1
+                diag = k * SQRT2
+                n = _straight(rows, cols, lines, stride, y, h)
+                if n > 0:
+                    size = _relax(
+                        g,
+                        stamp,
+                        state,
+                        parent,
+                        heap_node,
+                        heap_key,
+                        size,
+                        cur,
+                        goal,
+                        stride,
+                        weight,
+                        y + n * DCOL[dd],
+                        gu + (diag + n),
+                        np.uint8(h),
+                        u,
+                    )
+                n = _straight(rows, cols, lines, stride, y, vdir)
+                if n > 0:
+                    size = _relax(
+                        g,
+                        stamp,
+                        state,
+                        parent,
+                        heap_node,
+                        heap_key,
+                        size,
+                        cur,
+                        goal,
+                        stride,
+                        weight,
+                        y + n * DROW[dd] * stride,
+                        gu + (diag + n),
+                        np.uint8(vdir),
+                        u,
+                    )
+                if not (moves[U(y)] >> dd) & 1:
+                    break
+    ctl[CTL_HEAP_SIZE] = size
+    ctl[CTL_EXPANSIONS] += done
+    ctl[CTL_STATUS] = status
+    return status
+
+
+@njit(cache=True, nogil=True)
+def jps_extract(parent, stride, start, goal):
+    """The path from ``start`` to ``goal`` as an (n, 2) array of (col, row) vertices: each jump
+    point and, between it and its parent, the cell where the diagonal part turns straight."""
+    n = 1
+    v = goal
+    while v != start:
+        u = np.int64(parent[v])
+        y = _turn(u, v, stride)
+        n += 1 if y in (u, v) else 2
+        v = u
+    out = np.empty((n, 2), dtype=np.int64)
+    v = goal
+    k = n - 1
+    while True:
+        out[k, 0] = v % stride - 1
+        out[k, 1] = v // stride - 1
+        if v == start:
+            break
+        u = np.int64(parent[v])
+        y = _turn(u, v, stride)
+        if y != u and y != v:
+            k -= 1
+            out[k, 0] = y % stride - 1
+            out[k, 1] = y // stride - 1
+        k -= 1
+        v = u
+    return out
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _turn(u, v, stride):
+    """The cell where the octile path from ``u`` to ``v`` (diagonal first) turns straight."""
+    dx = v % stride - u % stride
+    dy = v // stride - u // stride
+    k = min(abs(dx), abs(dy))
+    return u + k * ((1 if dx > 0 else -1) + (stride if dy > 0 else -stride))
+
+
+# -- Python driver ------------------------------------------------------------------------------
+def jps_settings(connectivity: int = 8, weight: float = 1.0) -> float:
+    """The checked heuristic weight; TeastarError for a setting JPS cannot take."""
+    if connectivity != 8:
+        raise TeastarError(
+            f"jump point search is 8-connected only, got connectivity {connectivity}"
+        )
+    if not (isinstance(weight, (int, float)) and math.isfinite(weight) and weight >= 1.0):
+        raise TeastarError(f"heuristic weight must be a number >= 1, got {weight}")
+    return float(weight)
+
+
+class JpsSearch:
+    """A resumable jump point search from ``start`` to ``goal`` (cells as (col, row)).
+
+    Args:
+        grid: the grid; its workspace (shared with A*) serves one search at a time.
+        connectivity: 8 only (accepted so that A*'s settings pass through unchanged).
+        weight: heuristic weight (1 = optimal).
+
+    Call `step` until it returns something other than RUNNING, then `result`. The result's
+    ``path`` holds turning points only; ``expansions`` counts jump points expanded.
+
+    Raises:
+        QueryError: a start or goal outside the grid or blocked.
+        TeastarError: a bad setting.
+    """
+
+    def __init__(
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        *,
+        connectivity: int = 8,
+        weight: float = 1.0,
+    ) -> None:
+        t0 = time.perf_counter()
+        grid.require_free("start", start)
+        grid.require_free("goal", goal)
+        self.weight = jps_settings(connectivity, weight)
+        self.grid = grid
+        self._packed: PackedGrid = packed(grid)
+        self._start = grid.index(*start)
+        self._goal = grid.index(*goal)
+        self._ws = grid.workspace
+        self._ws.next_stamp(self)
+        jps_begin(grid.stride, *self._ws.arrays, self._start, self._goal, self.weight)
+        self.time_s = time.perf_counter() - t0
+
+    @property
+    def status(self) -> SearchStatus:
+        """RUNNING until the goal is reached (FOUND) or the open list runs dry (NO_PATH)."""
+        return SearchStatus(int(self._ws.ctl[CTL_STATUS]))
+
+    @property
+    def expansions(self) -> int:
+        """Jump points expanded so far."""
+        return int(self._ws.ctl[CTL_EXPANSIONS])
+
+    def step(self, max_expansions: int = 1 << 62) -> SearchStatus:
+        """Expand up to ``max_expansions`` jump points; returns the status."""
+        if self._ws.owner is not self:
+            raise RuntimeError("another search has started on this grid since this one")
+        grid, p = self.grid, self._packed
+        t0 = time.perf_counter()
+        status = jps_run(
+            grid.blocked,
+            grid.moves,
+            p.rows,
+            p.cols,
+            p.lines,
+            grid.stride,
+            *self._ws.arrays,
+            self.weight,
+            max_expansions,
+        )
+        self.time_s += time.perf_counter() - t0
+        return SearchStatus(int(status))
+
+    def result(self) -> SearchResult:
+        """The outcome; call once `step` has returned FOUND or NO_PATH."""
+        status = self.status
+        if status == SearchStatus.RUNNING:
+            raise RuntimeError("the search has not finished; call step() until it does")
+        if status == SearchStatus.NO_PATH:
+            return not_found(self.expansions, self.time_s)
+        if self._ws.owner is not self:
+            raise RuntimeError("another search has started on this grid since this one")
+        ws = self._ws
+        path = turning_points(jps_extract(ws.heap_pos, self.grid.stride, self._start, self._goal))
+        return SearchResult(True, path, float(ws.g[self._goal]), self.expansions, self.time_s)
+
+
+def jps(
+    grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int], **settings: Any
+) -> SearchResult:
+    """Plan from ``start`` to ``goal`` with jump point search; ``settings`` as for `JpsSearch`."""
+    search = JpsSearch(grid, start, goal, **settings)
+    search.step()
+    return search.result()
+
+
+def switch_search(
+    grid: SearchGrid,
+    switch: tuple[int, int],
+    goal: tuple[int, int],
+    *,
+    search: str = "astar",
+    precompute_heuristic: bool = False,
+    **settings: Any,
+) -> AstarSearch | JpsSearch:
+    """The search TEA* runs from its switching point: ``search="astar"`` (the paper's) or
+    ``"jps"``; ``settings`` (connectivity, weight) as those searches take them."""
+    if search == "astar":
+        return AstarSearch(
+            grid, switch, goal, precompute_heuristic=precompute_heuristic, **settings
+        )
+    if search == "jps":
+        if precompute_heuristic:
+            raise TeastarError("precompute_heuristic applies to A* only, not to search='jps'")
+        return JpsSearch(grid, switch, goal, **settings)
+    raise TeastarError(f"unknown search {search!r}; choose 'astar' or 'jps'")
