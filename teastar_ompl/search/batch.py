@@ -6,14 +6,20 @@ taken inside the loop by ``clock_gettime(CLOCK_MONOTONIC)``, called from nopytho
 an LLVM declaration (`_clock_ns`): numba has no ``time`` functions in nopython mode, and a
 ctypes function pointer would stop the kernel from being cached, whereas a declared C symbol is
 resolved again when the cached code is loaded. One call costs about 20 ns (vDSO).
+
+numba's cache checks only the file of the function it compiles, but this file's kernels hold
+compiled copies of the A*, JPS and line kernels of other files: `_watch_kernel_files` makes a
+change to any of those recompile these too, instead of running stale code.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -37,6 +43,47 @@ SEARCHES = ("astar", "jps")
 _MONOTONIC = {"linux": 1, "darwin": 6}.get(sys.platform)  # CLOCK_MONOTONIC's number
 _STAMP_WRAP = np.iinfo(np.uint32).max
 _NO_TABLE = np.empty(0, dtype=np.float64)
+#: The files whose kernels this file's kernels compile in.
+KERNEL_FILES = (
+    "astar_search.py",
+    "jps_search.py",
+    "line_of_sight.py",
+    "search_grid.py",
+    "teastar_search.py",
+)
+
+
+def _watch_kernel_files() -> None:
+    """Stamp this file's cache entries with the kernel files' stamps too (numba alone stamps
+    them with this file's), so an edit to any of them recompiles this file's kernels."""
+    try:
+        from numba.core import caching
+
+        bases = (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator)
+        classes = caching.CacheImpl._locator_classes
+    except (ImportError, AttributeError):  # another numba: its own stamps, as before
+        return
+    here = Path(__file__).resolve()
+    watched = [here.with_name(name) for name in KERNEL_FILES]
+
+    def locator(base: type) -> type:
+        class WatchingLocator(base):
+            @classmethod
+            def from_function(cls, py_func: Any, py_file: str) -> Any:
+                if Path(py_file).resolve() != here:
+                    return None
+                return super().from_function(py_func, py_file)
+
+            def get_source_stamp(self) -> Any:
+                stamps = tuple((os.stat(p).st_mtime, os.stat(p).st_size) for p in watched)
+                return super().get_source_stamp(), stamps
+
+        return WatchingLocator
+
+    classes[:0] = [locator(base) for base in bases]
+
+
+_watch_kernel_files()
 
 
 @intrinsic
@@ -59,7 +106,7 @@ def _clock_ns(typingctx):
     return types.int64(), codegen
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _fresh_stamp(stamp, ctl):
     # as Workspace.next_stamp: a new stamp makes every cell's entries stale at once
     s = ctl[CTL_STAMP] + 1
@@ -70,7 +117,7 @@ def _fresh_stamp(stamp, ctl):
     ctl[CTL_STAMP] = s
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _search(
     use_jps,
     blocked,
@@ -151,7 +198,7 @@ def _search(
     return length, ctl[CTL_EXPANSIONS]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def solve_kernel(
     teastar,
     use_jps,

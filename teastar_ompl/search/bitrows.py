@@ -9,22 +9,19 @@ either axis reads consecutive bits.
 Each copy is one bit stream (bit = 1: free), lines packed back to back with no per-line
 padding, so it takes one bit a padded cell whatever the grid's shape (word-aligned lines would
 waste up to 63 bits a line: 2.7 bits a cell on a 1-wide grid). A 64-bit window starting at any
-bit is read from two words (`window`). Bit ``FRONT + i`` holds cell ``i``; the front word and
-two words after the end are zero (blocked), so every window a scan reads lies inside the array.
+bit is read from two words (`jps_search.window`). Bit ``FRONT + i`` holds cell ``i``; the front
+word and two words after the end are zero (blocked), so every window a scan reads lies inside
+the array.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from teastar_ompl.search.search_grid import SearchGrid
 
 #: Bits before cell 0 of each copy (one zero word, so windows just before a cell stay inside).
 FRONT = 64
-U = np.uint64
-_ONE = np.uint64(1)
-_63 = np.uint64(63)
 
 
 class PackedGrid:
@@ -46,7 +43,7 @@ class PackedGrid:
 
     @property
     def nbytes(self) -> int:
-        """Memory of both copies: 2 bits a padded cell plus 48 bytes."""
+        """Memory of both copies: 2 bits a padded cell plus at most 64 bytes."""
         return self.rows.nbytes + self.cols.nbytes
 
 
@@ -62,12 +59,3 @@ def _pack(blocked: np.ndarray) -> np.ndarray:
 def packed(grid: SearchGrid) -> PackedGrid:
     """The grid's packed copies, built on first use and kept with the grid."""
     return grid.derived("jps.packed", PackedGrid)
-
-
-@njit(cache=True, nogil=True, inline="always")
-def window(bits, x):
-    """64 cells from bit ``x`` on: bit i of the result is bit ``x + i`` of the stream."""
-    w = x >> 6
-    s = np.uint64(x & 63)
-    # (w1 << 1) << (63 - s) is w1 << (64 - s) without the undefined shift by 64 when s = 0
-    return (bits[U(w)] >> s) | ((bits[U(w + 1)] << _ONE) << (_63 - s))

@@ -19,7 +19,7 @@ The open list is a lazy 4-ary heap (entries of closed nodes are skipped when pop
 frees the workspace's heap-position array to hold each node's parent. Memory, bytes a padded
 cell: the A* workspace reused as is (g 8, stamp 4, state 1, parent 4 in the heap-position
 array, heap node 4, heap key 8 = 29), the grid's own blocked and moves (2), and the two packed
-copies (2 bits = 0.25, plus 48 bytes a grid): 31.25 of the 32 allowed.
+copies (2 bits = 0.25, plus at most 64 bytes a grid): 31.25 of the 32 allowed.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.search.astar_search import AstarSearch
-from teastar_ompl.search.bitrows import FRONT, PackedGrid, packed, window
+from teastar_ompl.search.bitrows import FRONT, PackedGrid, packed
 from teastar_ompl.search.result import SearchResult, SearchStatus, not_found, turning_points
 from teastar_ompl.search.search_grid import (
     CTL_EXPANSIONS,
@@ -57,6 +57,7 @@ NO_DIR = np.uint8(0x08)  # the start: entered from nowhere, all eight directions
 RUNNING, FOUND, NO_PATH = (int(s) for s in SearchStatus)
 _ONE = np.uint64(1)
 _TOP = np.uint64(1 << 63)
+_63 = np.uint64(63)
 
 # For a straight direction d (0 E, 1 W, 2 S, 3 N, as DCOL/DROW): its two perpendicular
 # directions and the diagonal between d and each, which become successors when forced.
@@ -67,7 +68,20 @@ DIAG_B = np.array([4, 6, 6, 7], dtype=np.int64)
 
 
 # -- word scans ---------------------------------------------------------------------------------
-@njit(cache=True, nogil=True, inline="always")
+# The kernels are compiled without reference counting (_nrt=False): they allocate nothing, and
+# numba's increfs and decrefs of the array arguments of every helper took over half the time.
+# Every helper a kernel calls lives in this file, because numba's cache tracks only the file of
+# the function it compiles (a change in another file would leave stale machine code here).
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
+def window(bits, x):
+    """64 cells from bit ``x`` of a packed copy on: bit i of the result is bit ``x + i``."""
+    w = x >> 6
+    s = np.uint64(x & 63)
+    # (w1 << 1) << (63 - s) is w1 << (64 - s) without the undefined shift by 64 when s = 0
+    return (bits[U(w)] >> s) | ((bits[U(w + 1)] << _ONE) << (_63 - s))
+
+
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _jump_up(bits, x, line):
     """Scan towards higher bits from the cell at bit ``x`` (east in rows, south in columns).
 
@@ -89,7 +103,7 @@ def _jump_up(bits, x, line):
         d += 63  # bit 63 becomes the next window's bit 0 (its side cells' predecessor)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _jump_down(bits, x, line):
     """As `_jump_up`, towards lower bits (west in rows, north in columns)."""
     d = 0
@@ -101,13 +115,13 @@ def _jump_down(bits, x, line):
         stop = ((a & ~(a >> _ONE)) | (b & ~(b >> _ONE)) | ~r) & ~_TOP
         if stop:
             t = leading_zeros(stop)
-            if (r >> (np.uint64(63) - t)) & _ONE:
+            if (r >> (_63 - t)) & _ONE:
                 return d + np.int64(t)
             return -(d + np.int64(t))
         d += 63
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _free_run(bits, x, up):
     """Distance from the cell at bit ``x`` to the first blocked cell, up or down the line."""
     d = 0
@@ -123,21 +137,8 @@ def _free_run(bits, x, up):
         d += 63
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _straight(rows, cols, lines, stride, u, d):
-    """Jump from padded cell ``u`` in straight direction ``d`` (see `_jump_up`)."""
-    if d == 0:
-        return _jump_up(rows, FRONT + u, stride)
-    if d == 1:
-        return _jump_down(rows, FRONT + u, stride)
-    x = FRONT + (u % stride) * lines + u // stride
-    if d == 2:
-        return _jump_up(cols, x, lines)
-    return _jump_down(cols, x, lines)
-
-
 # -- lazy 4-ary heap ----------------------------------------------------------------------------
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _heap_push(heap_node, heap_key, size, node, key):
     i = size
     while i > 0:
@@ -151,7 +152,7 @@ def _heap_push(heap_node, heap_key, size, node, key):
     heap_key[U(i)] = key
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _heap_pop(heap_node, heap_key, size):
     """Remove the top; ``size`` is the size before removal."""
     top = heap_node[0]
@@ -181,29 +182,36 @@ def _heap_pop(heap_node, heap_key, size):
     return top
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _octile(u, goal, stride, weight):
-    dx = abs(u % stride - goal % stride)
-    dy = abs(u // stride - goal // stride)
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
+def _octile(dx, dy, weight):
+    dx = abs(dx)
+    dy = abs(dy)
     if dx < dy:
         dx, dy = dy, dx
     return weight * (dx + (SQRT2 - 1.0) * dy)
 
 
-@njit(cache=True, nogil=True)
-def _compact(g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weight):
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
+def _key(g, c, r, gc, gr, weight):
+    return (1.0 - TIE) * g + _octile(c - gc, r - gr, weight)
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def compact_heap(g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weight):
     """Drop stale entries (closed nodes, superseded keys) and re-heap; returns the new size.
 
     Live entries are at most one an open node, fewer than the cells, so a full heap always
     frees room: the heap never needs more than the workspace's one entry a cell.
     """
+    gc = goal % stride
+    gr = goal // stride
     n = 0
     for i in range(size):
         v = heap_node[i]
         if state[v] & CLOSED or stamp[v] != cur:
             continue
         key = heap_key[i]
-        if key != (1.0 - TIE) * g[v] + _octile(v, goal, stride, weight):
+        if key != _key(g[v], v % stride, v // stride, gc, gr, weight):
             continue
         heap_node[n] = v
         heap_key[n] = key
@@ -215,11 +223,28 @@ def _compact(g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weig
     return size
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _relax(
-    g, stamp, state, parent, heap_node, heap_key, size, cur, goal, stride, weight, v, ng, d, u
+    g,
+    stamp,
+    state,
+    parent,
+    heap_node,
+    heap_key,
+    size,
+    cur,
+    goal,
+    stride,
+    weight,
+    v,
+    vc,
+    vr,
+    ng,
+    d,
+    u,
 ):
-    """Offer node ``v`` at cost ``ng``, entered moving ``d``, from ``u``; returns the heap size."""
+    """Offer node ``v`` = (``vc``, ``vr``) at cost ``ng``, entered moving ``d``, from ``u``;
+    returns the heap size."""
     if stamp[U(v)] != cur:
         stamp[U(v)] = cur
     elif ng >= g[U(v)] or state[U(v)] & CLOSED:
@@ -228,13 +253,14 @@ def _relax(
     state[U(v)] = d
     parent[U(v)] = u
     if size == heap_node.size:
-        size = _compact(g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weight)
-    _heap_push(heap_node, heap_key, size, v, (1.0 - TIE) * ng + _octile(v, goal, stride, weight))
+        size = compact_heap(g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weight)
+    key = _key(ng, vc, vr, goal % stride, goal // stride, weight)
+    _heap_push(heap_node, heap_key, size, v, key)
     return size + 1
 
 
 # -- the kernel ---------------------------------------------------------------------------------
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def jps_begin(stride, g, stamp, state, parent, heap_node, heap_key, ctl, start, goal, weight):
     """Seed the open list with ``start``; the workspace's stamp must be fresh."""
     cur = np.uint32(ctl[CTL_STAMP])
@@ -243,7 +269,7 @@ def jps_begin(stride, g, stamp, state, parent, heap_node, heap_key, ctl, start, 
     state[start] = NO_DIR
     parent[start] = start
     heap_node[0] = start
-    heap_key[0] = _octile(start, goal, stride, weight)
+    heap_key[0] = _octile(start % stride - goal % stride, start // stride - goal // stride, weight)
     ctl[CTL_HEAP_SIZE] = 1
     ctl[CTL_START] = start
     ctl[CTL_GOAL] = goal
@@ -251,7 +277,7 @@ def jps_begin(stride, g, stamp, state, parent, heap_node, heap_key, ctl, start, 
     ctl[CTL_EXPANSIONS] = 0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _successor_dirs(blocked, moves, stride, u, din):
     """Directions to search from ``u`` entered moving ``din``: the natural one and the forced
     ones (a side cell is free where the cell beside the one before ``u`` is blocked), legal
@@ -271,11 +297,9 @@ def _successor_dirs(blocked, moves, stride, u, din):
     return succ & legal
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _direction(u, v, stride):
-    """The octant direction (index into DCOL/DROW) from ``u`` towards ``v`` (u != v)."""
-    dx = v % stride - u % stride
-    dy = v // stride - u // stride
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
+def _direction(dx, dy):
+    """The octant direction (index into DCOL/DROW) of the step (dx, dy) != (0, 0)."""
     if dy == 0:
         return 0 if dx > 0 else 1
     if dx == 0:
@@ -285,34 +309,33 @@ def _direction(u, v, stride):
     return 6 if dy > 0 else 7
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _goal_cost(moves, rows, cols, lines, stride, u, goal):
-    """Length of the octile path from ``u`` to ``goal`` (diagonal first), or -1 if blocked."""
-    dx = goal % stride - u % stride
-    dy = goal // stride - u // stride
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
+def _goal_cost(moves, rows, cols, lines, stride, u, xc, dx, dy):
+    """Length of the octile path (diagonal first) from ``u`` (its column-copy bit ``xc``) to
+    the cell ``(dx, dy)`` away, or -1 if that path is blocked."""
     ax = abs(dx)
     ay = abs(dy)
     k = min(ax, ay)
     y = u
     if k > 0:
-        dd = _direction(u, u + (1 if dx > 0 else -1) + (stride if dy > 0 else -stride), stride)
-        off = DROW[dd] * stride + DCOL[dd]
+        sx = 1 if dx > 0 else -1
+        sy = 1 if dy > 0 else -1
+        dd = _direction(sx, sy)
+        off = sy * stride + sx
         for _ in range(k):
             if not (moves[U(y)] >> dd) & 1:
                 return -1.0
             y += off
+        xc += k * (sx * lines + sy)
     m = max(ax, ay) - k
     if m > 0:
-        if ax > ay:
-            run = _free_run(rows, FRONT + y, dx > 0)
-        else:
-            run = _free_run(cols, FRONT + (y % stride) * lines + y // stride, dy > 0)
+        run = _free_run(rows, FRONT + y, dx > 0) if ax > ay else _free_run(cols, xc, dy > 0)
         if run <= m:
             return -1.0
     return k * SQRT2 + m
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def jps_run(
     blocked,
     moves,
@@ -334,18 +357,21 @@ def jps_run(
 
     ``rows``/``cols`` are the grid's packed copies (`bitrows.PackedGrid`, ``lines`` its padded
     height); ``parent`` is the workspace's heap-position array, which the lazy heap leaves free.
+    Cells are tracked by column and row too, so the loop divides once an expansion.
     """
     if ctl[CTL_STATUS] != RUNNING:
         return ctl[CTL_STATUS]
     cur = np.uint32(ctl[CTL_STAMP])
     size = ctl[CTL_HEAP_SIZE]
     goal = ctl[CTL_GOAL]
+    gc = goal % stride
+    gr = goal // stride
     done = 0
     status = RUNNING
     while done < max_expansions:
         u = -1
         while size > 0:
-            u = _heap_pop(heap_node, heap_key, size)
+            u = np.int64(_heap_pop(heap_node, heap_key, size))
             size -= 1
             if not state[U(u)] & CLOSED:
                 break
@@ -359,11 +385,14 @@ def jps_run(
             break
         done += 1
         gu = g[U(u)]
+        uc = u % stride
+        ur = u // stride
+        xr = FRONT + u  # u's bit in the row copy
+        xc = FRONT + uc * lines + ur  # and in the column copy
         succ = _successor_dirs(blocked, moves, stride, u, state[U(u)] & DIR_MASK)
-        if (succ >> _direction(u, goal, stride)) & 1:
-            cost = _goal_cost(moves, rows, cols, lines, stride, u, goal)
+        if (succ >> _direction(gc - uc, gr - ur)) & 1:
+            cost = _goal_cost(moves, rows, cols, lines, stride, u, xc, gc - uc, gr - ur)
             if cost >= 0.0:
-                d = _direction(u, goal, stride)
                 size = _relax(
                     g,
                     stamp,
@@ -377,46 +406,64 @@ def jps_run(
                     stride,
                     weight,
                     goal,
+                    gc,
+                    gr,
                     gu + cost,
-                    np.uint8(d if d < 4 else 0),
+                    NO_DIR,
                     u,
                 )
                 continue
         for d in range(4):  # straight
-            if (succ >> d) & 1:
-                n = _straight(rows, cols, lines, stride, u, d)
-                if n > 0:
-                    v = u + n * (DROW[d] * stride + DCOL[d])
-                    size = _relax(
-                        g,
-                        stamp,
-                        state,
-                        parent,
-                        heap_node,
-                        heap_key,
-                        size,
-                        cur,
-                        goal,
-                        stride,
-                        weight,
-                        v,
-                        gu + n,
-                        np.uint8(d),
-                        u,
-                    )
+            if not (succ >> d) & 1:
+                continue
+            if d == 0:
+                n = _jump_up(rows, xr, stride)
+            elif d == 1:
+                n = _jump_down(rows, xr, stride)
+            elif d == 2:
+                n = _jump_up(cols, xc, lines)
+            else:
+                n = _jump_down(cols, xc, lines)
+            if n > 0:
+                size = _relax(
+                    g,
+                    stamp,
+                    state,
+                    parent,
+                    heap_node,
+                    heap_key,
+                    size,
+                    cur,
+                    goal,
+                    stride,
+                    weight,
+                    u + n * (DROW[d] * stride + DCOL[d]),
+                    uc + n * DCOL[d],
+                    ur + n * DROW[d],
+                    gu + n,
+                    np.uint8(d),
+                    u,
+                )
         for dd in range(4, 8):  # diagonal: walk it, pushing what its straight scans find
             if not (succ >> dd) & 1:
                 continue
-            h = 0 if DCOL[dd] > 0 else 1
-            vdir = 2 if DROW[dd] > 0 else 3
-            off = DROW[dd] * stride + DCOL[dd]
+            dc = DCOL[dd]
+            dr = DROW[dd]
+            hdir = np.uint8(0 if dc > 0 else 1)
+            vdir = np.uint8(2 if dr > 0 else 3)
+            off = dr * stride + dc
+            offc = dc * lines + dr
             y = u
+            yxr = xr
+            yxc = xc
             k = 0
-            while True:
+            while True:  # the first step is legal: succ holds legal moves only
                 y += off
+                yxr += off
+                yxc += offc
                 k += 1
                 diag = k * SQRT2
-                n = _straight(rows, cols, lines, stride, y, h)
+                n = _jump_up(rows, yxr, stride) if dc > 0 else _jump_down(rows, yxr, stride)
                 if n > 0:
                     size = _relax(
                         g,
@@ -430,12 +477,14 @@ def jps_run(
                         goal,
                         stride,
                         weight,
-                        y + n * DCOL[dd],
+                        y + n * dc,
+                        uc + (k + n) * dc,
+                        ur + k * dr,
                         gu + (diag + n),
-                        np.uint8(h),
+                        hdir,
                         u,
                     )
-                n = _straight(rows, cols, lines, stride, y, vdir)
+                n = _jump_up(cols, yxc, lines) if dr > 0 else _jump_down(cols, yxc, lines)
                 if n > 0:
                     size = _relax(
                         g,
@@ -449,9 +498,11 @@ def jps_run(
                         goal,
                         stride,
                         weight,
-                        y + n * DROW[dd] * stride,
+                        y + n * dr * stride,
+                        uc + k * dc,
+                        ur + (k + n) * dr,
                         gu + (diag + n),
-                        np.uint8(vdir),
+                        vdir,
                         u,
                     )
                 if not (moves[U(y)] >> dd) & 1:

@@ -1,0 +1,159 @@
+"""solve_many: one compiled call for a list of queries, equal to the one-query drivers."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from teastar_ompl.errors import QueryError, TeastarError
+from teastar_ompl.maps import GridMap
+from teastar_ompl.maps.scenarios import read_scenarios
+from teastar_ompl.search import SearchGrid, TeastarSearch, astar
+from teastar_ompl.search.batch import MODES, solve_many
+from teastar_ompl.search.jps_search import JpsSearch, jps
+from teastar_ompl.search.line_of_sight import trace_centres
+from teastar_ompl.search.teastar_search import switch_index
+
+DATA = Path(__file__).parent / "data" / "movingai"
+
+
+@pytest.fixture(scope="module")
+def arena() -> tuple[SearchGrid, np.ndarray]:
+    grid = SearchGrid(GridMap.load(DATA / "arena2.map").occupied)
+    scenarios = read_scenarios(DATA / "arena2.map.scen")
+    return grid, np.array([[*s.start, *s.goal] for s in scenarios[::3]])
+
+
+def teastar_jps(grid: SearchGrid, start, goal, proximity: float = 10.0):
+    """TEA* with JPS from S, phase by phase as TeastarSearch runs them (until it takes a
+    search="jps"): (mode, switch, length, expansions)."""
+    if math.dist(start, goal) < proximity:
+        r = jps(grid, start, goal)
+        return "astar", None, r.length, r.expansions
+    cells = np.empty(abs(goal[0] - start[0]) + abs(goal[1] - start[1]) + 1, dtype=np.int64)
+    n, clear = trace_centres(grid.blocked, grid.stride, *start, *goal, cells)
+    if clear:
+        return "straight", tuple(goal), math.dist(start, goal), 0
+    switch = grid.cell(int(cells[switch_index(grid.blocked, grid.stride, *start, cells, n)]))
+    search = JpsSearch(grid, switch, goal)
+    search.step()
+    r = search.result()
+    return "switched", switch, math.dist(start, switch) + r.length, r.expansions
+
+
+def test_astar_and_jps_batches_equal_one_by_one(arena) -> None:
+    grid, queries = arena
+    for planner, one in (("astar", astar), ("jps", jps)):
+        batch = solve_many(grid, queries, planner)
+        for q, length, expanded in zip(queries, batch.lengths, batch.expansions, strict=True):
+            r = one(grid, tuple(q[:2]), tuple(q[2:]))
+            assert (length, expanded) == (r.length, r.expansions), (planner, q)
+        assert batch.found.all() and batch.mode.size == 0
+
+
+@pytest.mark.parametrize(
+    "settings",
+    [{"connectivity": 4}, {"weight": 1.5}, {"precompute_heuristic": True}],
+)
+def test_astar_settings_in_a_batch_equal_one_by_one(arena, settings) -> None:
+    grid, queries = arena
+    batch = solve_many(grid, queries[:40], "astar", **settings)
+    for q, length, expanded in zip(queries, batch.lengths, batch.expansions, strict=False):
+        r = astar(grid, tuple(q[:2]), tuple(q[2:]), **settings)
+        assert (length, expanded) == (r.length, r.expansions)
+
+
+def test_teastar_batches_equal_one_by_one(arena) -> None:
+    grid, queries = arena
+    with_astar = solve_many(grid, queries, "teastar")
+    with_jps = solve_many(grid, queries, "teastar", search="jps")
+    assert set(with_astar.mode) <= set(MODES) and len(set(with_astar.mode)) == 3
+    for i, q in enumerate(queries):
+        start, goal = tuple(q[:2]), tuple(q[2:])
+        r = TeastarSearch(grid, start, goal)
+        r.step()
+        r = r.result()
+        assert with_astar.mode[i] == r.mode and with_astar.expansions[i] == r.expansions
+        assert tuple(with_astar.switch[i]) == (r.switch or (-1, -1))
+        assert with_astar.lengths[i] == pytest.approx(r.length, rel=1e-12)
+        mode, switch, length, expanded = teastar_jps(grid, start, goal)
+        assert with_jps.mode[i] == mode and tuple(with_jps.switch[i]) == (switch or (-1, -1))
+        assert with_jps.expansions[i] == expanded
+        assert with_jps.lengths[i] == pytest.approx(length, rel=1e-12)
+    # both searches from S are optimal: the same TEA* lengths, whichever runs
+    np.testing.assert_allclose(with_jps.lengths, with_astar.lengths, rtol=1e-9)
+    np.testing.assert_array_equal(with_jps.mode, with_astar.mode)
+
+
+def test_proximity_sends_near_queries_to_the_plain_search(arena) -> None:
+    grid, queries = arena
+    far = solve_many(grid, queries, "teastar", proximity=0.0)
+    near = solve_many(grid, queries, "teastar", search="jps", proximity=1e6)
+    assert "astar" not in set(far.mode)
+    assert set(near.mode) == {"astar"} and (near.switch == -1).all()
+    np.testing.assert_array_equal(near.lengths, solve_many(grid, queries, "jps").lengths)
+
+
+def test_unreachable_goals_and_empty_batches() -> None:
+    occ = np.zeros((6, 9), dtype=bool)
+    occ[:, 4] = True
+    grid = SearchGrid(occ)
+    queries = np.array([[0, 0, 8, 5], [0, 0, 3, 5], [1, 1, 1, 1]])
+    for planner in ("astar", "jps", "teastar"):
+        r = solve_many(grid, queries, planner)
+        assert math.isinf(r.lengths[0]) and not r.found[0]
+        assert r.lengths[1] == pytest.approx(astar(grid, (0, 0), (3, 5)).length)
+        assert r.lengths[2] == 0 and r.found[1:].all()
+        assert (r.times_s >= 0).all() and r.times_s.sum() <= r.wall_s
+    empty = solve_many(grid, np.empty((0, 4), dtype=np.int64), "jps")
+    assert empty.lengths.size == 0 and empty.times_s.size == 0
+
+
+def test_bad_queries_name_the_first_bad_row() -> None:
+    occ = np.zeros((5, 5), dtype=bool)
+    occ[2, 2] = True
+    grid = SearchGrid(occ)
+    good = [0, 0, 4, 4]
+    with pytest.raises(QueryError, match=r"query 2: goal cell \(2, 2\) is on an obstacle"):
+        solve_many(grid, np.array([good, good, [0, 0, 2, 2], [9, 9, 0, 0]]), "jps")
+    with pytest.raises(QueryError, match=r"query 1: start cell \(-1, 0\) is outside"):
+        solve_many(grid, np.array([good, [-1, 0, 4, 4]]))
+    with pytest.raises(QueryError, match=r"query 0: goal cell \(0, 5\) is outside"):
+        solve_many(grid, np.array([[0, 0, 0, 5]]), "teastar")
+    with pytest.raises(QueryError, match=r"\(n, 4\) integer array"):
+        solve_many(grid, np.array([[0.0, 0.0, 1.0, 1.0]]))
+    with pytest.raises(QueryError, match=r"\(n, 4\) integer array"):
+        solve_many(grid, np.array([0, 0, 1, 1]))
+
+
+@pytest.mark.parametrize(
+    ("planner", "settings", "message"),
+    [
+        ("dijkstra", {}, "unknown planner"),
+        ("jps", {"connectivity": 4}, "8-connected only"),
+        ("jps", {"proximity": 3.0}, "no setting 'proximity'"),
+        ("astar", {"search": "jps"}, "no setting 'search'"),
+        ("teastar", {"search": "bfs"}, "unknown search"),
+        ("teastar", {"search": "jps", "precompute_heuristic": True}, "A\\* only"),
+        ("teastar", {"proximity": -1.0}, "proximity"),
+        ("astar", {"weight": 0.9}, "weight"),
+        ("astar", {"connectivity": 6}, "connectivity"),
+    ],
+)
+def test_bad_settings_are_refused(planner, settings, message) -> None:
+    grid = SearchGrid(np.zeros((3, 3), dtype=bool))
+    with pytest.raises(TeastarError, match=message):
+        solve_many(grid, np.array([[0, 0, 2, 2]]), planner, **settings)
+
+
+def test_a_batch_makes_a_running_search_stale(arena) -> None:
+    grid, queries = arena
+    running = JpsSearch(grid, tuple(queries[0, :2]), tuple(queries[0, 2:]))
+    solve_many(grid, queries[:3], "jps")
+    with pytest.raises(RuntimeError, match="another search"):
+        running.step()
+    # and the next search still starts clean
+    assert jps(grid, tuple(queries[1, :2]), tuple(queries[1, 2:])).found

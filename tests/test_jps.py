@@ -1,0 +1,297 @@
+"""Jump point search: optimal lengths (our A*, the Moving AI optimum, scipy's Dijkstra), legal
+turning-point paths, the resumable driver, and its memory."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from teastar_ompl.errors import QueryError, TeastarError
+from teastar_ompl.maps import GridMap
+from teastar_ompl.maps.scenarios import read_scenarios
+from teastar_ompl.search import AstarSearch, SearchGrid, SearchStatus
+from teastar_ompl.search.batch import solve_many
+from teastar_ompl.search.bitrows import packed
+from teastar_ompl.search.jps_search import (
+    JpsSearch,
+    compact_heap,
+    jps,
+    jps_begin,
+    jps_run,
+    switch_search,
+)
+from teastar_ompl.search.result import polyline_length, turning_points
+
+DATA = Path(__file__).parent / "data" / "movingai"
+SHARED = Path(__file__).resolve().parents[2] / "shared" / "benchdata" / "movingai"
+SHARED_MAPS = ("arena2", "maze512-1-0", "random512-10-0", "AcrosstheCape", "Berlin_0_1024")
+MOVES = [(dc, dr) for dc in (-1, 0, 1) for dr in (-1, 0, 1) if dc or dr]
+
+
+def dijkstra_lengths(occ: np.ndarray, source: tuple[int, int]) -> np.ndarray:
+    """Shortest lengths from ``source`` by scipy's Dijkstra on the explicit 8-connected move
+    graph without corner cutting (as tests/test_search.py builds it)."""
+    h, w = occ.shape
+    free = ~occ
+    rows, cols, costs = [], [], []
+    for r, c in zip(*np.nonzero(free), strict=True):
+        for dc, dr in MOVES:
+            c2, r2 = c + dc, r + dr
+            if not (0 <= c2 < w and 0 <= r2 < h) or not free[r2, c2]:
+                continue
+            if dc and dr and not (free[r, c2] and free[r2, c]):
+                continue
+            rows.append(r * w + c)
+            cols.append(r2 * w + c2)
+            costs.append(math.sqrt(2) if dc and dr else 1.0)
+    graph = coo_matrix((costs, (rows, cols)), shape=(h * w, h * w)).tocsr()
+    return dijkstra(graph, indices=source[1] * w + source[0]).reshape(h, w)
+
+
+def legal_polyline(occ: np.ndarray, path: np.ndarray) -> bool:
+    """Every segment is a straight run of one 8-connected move, each step legal: onto a free
+    cell and, diagonally, between two free cells (no corner cutting)."""
+    free = ~occ
+    h, w = occ.shape
+    for (c0, r0), (c1, r1) in itertools.pairwise(path):
+        dc, dr = int(np.sign(c1 - c0)), int(np.sign(r1 - r0))
+        n = max(abs(c1 - c0), abs(r1 - r0))
+        if n == 0 or (c0 + n * dc, r0 + n * dr) != (c1, r1):
+            return False
+        c, r = int(c0), int(r0)
+        for _ in range(n):
+            if not (0 <= c + dc < w and 0 <= r + dr < h):
+                return False
+            if not free[r + dr, c + dc] or (
+                dc and dr and not (free[r, c + dc] and free[r + dr, c])
+            ):
+                return False
+            c, r = c + dc, r + dr
+    return True
+
+
+def check_path(occ: np.ndarray, start, goal, result) -> None:
+    """The result's path runs from start to goal through turning points only, legally, and
+    measures its length."""
+    path = result.path
+    assert tuple(path[0]) == tuple(start) and tuple(path[-1]) == tuple(goal)
+    assert legal_polyline(occ, path)
+    np.testing.assert_array_equal(result.waypoints, path)  # turning points already
+    assert polyline_length(path) == pytest.approx(result.length, rel=1e-12)
+
+
+# -- optimal lengths -------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["arena2", "random512-10-0"])
+def test_jps_equals_astar_on_every_bundled_scenario(name: str) -> None:
+    occ = GridMap.load(DATA / f"{name}.map").occupied
+    grid = SearchGrid(occ)
+    scenarios = read_scenarios(DATA / f"{name}.map.scen")
+    queries = np.array([[*s.start, *s.goal] for s in scenarios])
+    best = solve_many(grid, queries, "astar").lengths
+    wrong = []
+    for s, length in zip(scenarios, best, strict=True):
+        r = jps(grid, s.start, s.goal)
+        if not (r.found and abs(r.length - length) <= 1e-9 * max(1.0, length)):
+            wrong.append((s.start, s.goal, r.length, length))
+        elif len(r.path) > 1:
+            check_path(occ, s.start, s.goal, r)
+    assert not wrong, wrong[:5]
+    optimal = np.array([s.optimal_length for s in scenarios])
+    np.testing.assert_allclose(best, optimal, rtol=1e-5)
+
+
+rect_grids = st.tuples(
+    st.integers(1, 80), st.integers(1, 14), st.floats(0.0, 0.5), st.randoms(use_true_random=False)
+)
+
+
+def random_case(data, transpose: bool):
+    """A w x h grid (or h x w) of density about p with two free cells, or None."""
+    w, h, p, rnd = data
+    occ = np.array([[rnd.random() < p for _ in range(w)] for _ in range(h)])
+    if transpose:
+        occ = occ.T.copy()
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return None
+    i, j = rnd.sample(range(len(free)), 2)
+    (r0, c0), (r1, c1) = free[i], free[j]
+    return occ, (int(c0), int(r0)), (int(c1), int(r1))
+
+
+@settings(max_examples=250, deadline=None)
+@given(rect_grids, st.booleans())
+def test_jps_equals_dijkstra(data, transpose: bool) -> None:
+    # up to 80 cells a line: scans cross 64-bit words, both ways along rows and columns
+    case = random_case(data, transpose)
+    if case is None:
+        return
+    occ, start, goal = case
+    truth = dijkstra_lengths(occ, start)[goal[1], goal[0]]
+    r = jps(SearchGrid(occ), start, goal)
+    assert r.found == math.isfinite(truth)
+    if r.found:
+        assert r.length == pytest.approx(truth, rel=1e-9, abs=1e-9)
+        check_path(occ, start, goal, r)
+    else:
+        assert math.isinf(r.length) and len(r.path) == 0
+
+
+def test_jps_on_an_open_grid_jumps_straight_to_the_goal() -> None:
+    occ = np.zeros((100, 150), dtype=bool)
+    r = jps(SearchGrid(occ), (3, 4), (140, 90))
+    assert r.expansions == 1  # the start sees the goal along its octile path
+    np.testing.assert_array_equal(r.path, [[3, 4], [89, 90], [140, 90]])
+    assert r.length == pytest.approx(86 * math.sqrt(2) + 51)
+
+
+# -- the driver ---------------------------------------------------------------------------------
+def test_jps_resumes_in_slices_to_the_same_answer() -> None:
+    grid = SearchGrid(GridMap.load(DATA / "random512-10-0.map").occupied)
+    whole = jps(grid, (5, 7), (500, 470))
+    search = JpsSearch(grid, (5, 7), (500, 470))
+    slices = 0
+    while search.step(max_expansions=50) == SearchStatus.RUNNING:
+        slices += 1
+    part = search.result()
+    assert whole.expansions > 500 and slices >= whole.expansions // 50
+    assert part.length == whole.length and part.expansions == whole.expansions
+    np.testing.assert_array_equal(part.path, whole.path)
+
+
+def test_jps_shares_the_workspace_with_astar() -> None:
+    grid = SearchGrid(np.zeros((20, 20), dtype=bool))
+    old = JpsSearch(grid, (0, 0), (19, 19))
+    AstarSearch(grid, (0, 0), (5, 5))
+    with pytest.raises(RuntimeError, match="another search"):
+        old.step()
+    with pytest.raises(RuntimeError, match="has not finished"):
+        JpsSearch(grid, (0, 0), (19, 3)).result()
+
+
+def test_jps_reports_no_path_same_cell_and_bad_input() -> None:
+    occ = np.zeros((5, 7), dtype=bool)
+    occ[:, 3] = True  # a wall cuts the grid in two
+    grid = SearchGrid(occ)
+    r = jps(grid, (0, 0), (6, 4))
+    assert not r.found and math.isinf(r.length) and len(r.path) == 0 and r.expansions > 0
+    same = jps(grid, (1, 1), (1, 1))
+    assert same.found and same.length == 0 and len(same.path) == 1 and same.expansions == 0
+    with pytest.raises(QueryError, match=r"start cell \(3, 0\) is on an obstacle"):
+        jps(grid, (3, 0), (6, 4))
+    with pytest.raises(QueryError, match=r"goal cell \(7, 4\) is outside"):
+        jps(grid, (0, 0), (7, 4))
+    with pytest.raises(TeastarError, match="8-connected only"):
+        jps(grid, (0, 0), (1, 1), connectivity=4)
+    with pytest.raises(TeastarError, match="weight"):
+        jps(grid, (0, 0), (1, 1), weight=0.5)
+
+
+def test_weighted_jps_stays_within_its_bound() -> None:
+    grid = SearchGrid(GridMap.load(DATA / "arena2.map").occupied)
+    best = jps(grid, (11, 107), (273, 207))
+    greedy = jps(grid, (11, 107), (273, 207), weight=2.0)
+    assert best.length <= greedy.length <= 2.0 * best.length
+    assert greedy.expansions < best.expansions
+
+
+def test_switch_search_chooses_the_search_from_s() -> None:
+    grid = SearchGrid(GridMap.load(DATA / "arena2.map").occupied)
+    a = switch_search(grid, (11, 107), (273, 207), search="astar", weight=1.0)
+    assert isinstance(a, AstarSearch)
+    j = switch_search(grid, (11, 107), (273, 207), search="jps", connectivity=8)
+    assert isinstance(j, JpsSearch)
+    j.step()
+    assert j.result().length == pytest.approx(jps(grid, (11, 107), (273, 207)).length)
+    with pytest.raises(TeastarError, match="A\\* only"):
+        switch_search(grid, (11, 107), (273, 207), search="jps", precompute_heuristic=True)
+    with pytest.raises(TeastarError, match="unknown search"):
+        switch_search(grid, (11, 107), (273, 207), search="dijkstra")
+
+
+# -- memory and the lazy heap ---------------------------------------------------------------------
+def test_jps_stays_within_32_bytes_a_cell() -> None:
+    grid = SearchGrid(np.zeros((300, 200), dtype=bool))
+    jps(grid, (0, 0), (199, 299))
+    cells = grid.blocked.size
+    bits = packed(grid)
+    assert bits.nbytes <= 2 * cells / 8 + 64
+    total = grid.workspace.nbytes + grid.blocked.nbytes + grid.moves.nbytes + bits.nbytes
+    assert total / cells <= 31.3
+
+
+def test_compacting_the_heap_keeps_exactly_the_live_entries() -> None:
+    stride, goal, cur = 10, 55, np.uint32(7)
+    g = np.arange(100, dtype=np.float64) / 4
+    stamp = np.full(100, cur, dtype=np.uint32)
+    state = np.zeros(100, dtype=np.uint8)
+    stamp[30] = 6  # from an earlier search
+    state[40] = 0x10  # closed
+
+    def key(v: int) -> float:
+        dx, dy = abs(v % stride - 5), abs(v // stride - 5)
+        # as the kernel sums it: (1 - TIE) g + (long side + (sqrt 2 - 1) short side)
+        return (1 - 1e-10) * g[v] + (max(dx, dy) + (math.sqrt(2) - 1) * min(dx, dy))
+
+    live = [12, 13, 57, 81, 99]
+    entries = [(v, key(v)) for v in live] + [(30, key(30)), (40, key(40)), (12, key(12) + 1)]
+    heap_node = np.array([v for v, _ in entries], dtype=np.int32)
+    heap_key = np.array([k for _, k in entries])
+    size = compact_heap(g, stamp, state, heap_node, heap_key, len(entries), cur, goal, stride, 1.0)
+    assert size == len(live)
+    assert sorted(heap_node[:size]) == live
+    for i in range(1, size):  # a 4-ary min-heap
+        assert heap_key[(i - 1) // 4] <= heap_key[i]
+
+
+def test_a_heap_of_one_entry_a_free_cell_is_enough() -> None:
+    # The open list never holds more live entries than there are free cells, so a heap of
+    # that size, compacted whenever full, finds the same path as the workspace's own.
+    rng = np.random.default_rng(5)
+    occ = rng.random((40, 60)) < 0.3
+    occ[0, 0] = occ[39, 59] = False
+    grid = SearchGrid(occ)
+    truth = dijkstra_lengths(occ, (0, 0))[39, 59]
+    ws, bits = grid.workspace, packed(grid)
+    small = int((~occ).sum())
+    arrays = list(ws.arrays)
+    arrays[4] = np.empty(small, dtype=np.int32)  # heap nodes
+    arrays[5] = np.empty(small, dtype=np.float64)  # heap keys
+    ws.next_stamp(object())
+    jps_begin(grid.stride, *arrays, grid.index(0, 0), grid.index(59, 39), 1.0)
+    status = jps_run(
+        grid.blocked, grid.moves, bits.rows, bits.cols, bits.lines, grid.stride, *arrays,
+        1.0, 1 << 62,
+    )  # fmt: skip
+    found = status == int(SearchStatus.FOUND)
+    assert found == math.isfinite(truth)
+    if found:
+        assert ws.g[grid.index(59, 39)] == pytest.approx(truth, rel=1e-9)
+
+
+# -- all shared scenarios (slow) ----------------------------------------------------------------
+@pytest.mark.slow
+@pytest.mark.skipif(not SHARED.is_dir(), reason="shared Moving AI benchmark data not present")
+@pytest.mark.parametrize("name", SHARED_MAPS)
+def test_jps_equals_astar_on_every_shared_scenario(name: str) -> None:
+    occ = GridMap.load(SHARED / f"{name}.map").occupied
+    grid = SearchGrid(occ)
+    scenarios = read_scenarios(SHARED / f"{name}.map.scen")
+    queries = np.array([[*s.start, *s.goal] for s in scenarios])
+    fast = solve_many(grid, queries, "jps").lengths
+    best = solve_many(grid, queries, "astar").lengths
+    np.testing.assert_allclose(fast, best, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(fast, [s.optimal_length for s in scenarios], rtol=1e-5)
+    for s in scenarios[:: max(1, len(scenarios) // 50)]:  # paths, on a sample
+        r = jps(grid, s.start, s.goal)
+        if len(r.path) > 1:
+            check_path(occ, s.start, s.goal, r)
+        assert turning_points(r.path).shape == r.path.shape
