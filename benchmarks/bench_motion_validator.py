@@ -34,10 +34,8 @@ import gc
 import itertools
 import math
 import os
-import platform
 import shlex
 import statistics
-import subprocess
 import sys
 import time
 from collections.abc import Sequence
@@ -49,6 +47,9 @@ import ompl
 import ompl.base as ob
 import ompl.util as ou
 import shapely
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _common  # a sibling module: benchmarks/ is no package
 
 from teastar_ompl.maps import GridMap
 from teastar_ompl.maps.scenarios import read_scenarios, sample_scenarios
@@ -364,29 +365,9 @@ def planner_table(
 
 
 def machine() -> str:
-    try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            cwd=ROOT,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        commit = "unknown"
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return (
-        f"{os.cpu_count()} cores, {cpu}; Python {platform.python_version()}, "
-        f"OMPL wheel {getattr(ompl, '__version__', '2.0.1')}, numpy {np.__version__}; "
-        f"code at {commit}"
-    )
+    """One line on the hardware, the software and the code's commit."""
+    ompl_version = getattr(ompl, "__version__", "2.0.1")
+    return f"{_common.machine([f'OMPL wheel {ompl_version}'])}; code at {_common.revision()}"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -457,14 +438,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 def write_report(report: str) -> None:
     """Put ``report`` between the markers in `REPORT`, keeping the rest of the file (the
     findings written by hand); a new file gets the introduction first."""
-    block = f"{BEGIN}\n{report}\n{END}"
-    text = REPORT.read_text() if REPORT.is_file() else ""
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        text = head + block + rest.split(END, 1)[1]
-    else:
-        text = f"{INTRO}\n{block}\n"
-    REPORT.write_text(text)
+    _common.write_between(
+        REPORT, BEGIN, END, report, lambda _text: f"{INTRO}\n{BEGIN}\n{report}\n{END}\n"
+    )
 
 
 INTRO = """# Motion validation

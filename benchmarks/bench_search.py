@@ -30,10 +30,8 @@ import datetime
 import gc
 import math
 import os
-import platform
 import shlex
 import statistics
-import subprocess
 import sys
 import time
 from collections import Counter
@@ -47,7 +45,8 @@ import scipy
 from scipy.sparse.csgraph import dijkstra
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _reference import (  # a sibling module: benchmarks/ is no package
+import _common  # sibling modules: benchmarks/ is no package
+from _reference import (
     PythonGrid,
     ReferenceResult,
     octile_graph,
@@ -409,37 +408,20 @@ def tables(reports: Sequence[MapReport], python_every: int) -> str:
 
 def machine() -> str:
     """One line on the hardware and software the run used."""
-    model = platform.processor() or "unknown CPU"
-    try:
-        lscpu = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        model = next(
-            (ln.split(":", 1)[1].strip() for ln in lscpu.splitlines() if "Model name" in ln), model
-        )
-    except (OSError, subprocess.CalledProcessError):
-        pass
     import numba
 
-    versions = f"Python {platform.python_version()}, numpy {np.__version__}, "
-    versions += f"numba {numba.__version__}, scipy {scipy.__version__}, "
-    versions += f"pyastar2d {pyastar2d_version()}"
-    return f"{os.cpu_count()} cores, {model}; {versions}"
+    return _common.machine(
+        [
+            f"numba {numba.__version__}",
+            f"scipy {scipy.__version__}",
+            f"pyastar2d {pyastar2d_version()}",
+        ]
+    )
 
 
 def kernel_revision() -> str:
     """The repository commit the kernels came from, flagged when their files had local edits."""
-    root = Path(__file__).resolve().parents[1]
-
-    def git(*args: str) -> str:
-        return subprocess.run(
-            ["git", "-C", str(root), *args], capture_output=True, text=True, check=True
-        ).stdout.strip()
-
-    try:
-        head = git("rev-parse", "--short", "HEAD")
-        dirty = git("status", "--porcelain", "--", "teastar_ompl/search")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown (no git)"
-    return f"{head} + uncommitted edits in teastar_ompl/search" if dirty else head
+    return _common.revision(["teastar_ompl/search"])
 
 
 def pyastar2d_version() -> str:
@@ -453,14 +435,15 @@ def pyastar2d_version() -> str:
 
 def write_readme(block: str) -> None:
     """Replace the generated block under ``## Search kernels`` in benchmarks/README.md."""
-    text = README.read_text() if README.exists() else "# Benchmarks\n"
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        tail = rest.split(END, 1)[1]
-        text = f"{head}{BEGIN}\n{block}\n{END}{tail}"
-    else:
-        text = f"{text.rstrip()}\n\n## Search kernels\n\n{BEGIN}\n{block}\n{END}\n"
-    README.write_text(text)
+    _common.write_between(
+        README,
+        BEGIN,
+        END,
+        block,
+        lambda text: (
+            f"{text.rstrip() or '# Benchmarks'}\n\n## Search kernels\n\n{BEGIN}\n{block}\n{END}\n"
+        ),
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
