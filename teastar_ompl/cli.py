@@ -1,6 +1,8 @@
 """The ``teastar`` command.
 
-Bad input is one line on stderr and exit code 2; "no path" is an answer (exit code 1).
+Bad input is one line on stderr and exit code 2; "no path" is an answer (exit code 1). Each
+command imports only what it uses: ``--help`` loads no numeric library, ``plan`` and ``scen``
+never load OMPL, and no command loads matplotlib unless it draws.
 """
 
 from __future__ import annotations
@@ -8,21 +10,33 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import re
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
 from teastar_ompl.errors import TeastarError
-from teastar_ompl.files import write_atomically
+from teastar_ompl.maps.options import MAP_OPTIONS
+from teastar_ompl.search.settings import ALL_SETTINGS, KERNEL_SETTINGS, KERNELS
+from teastar_ompl.values import add_options, given_options
 
 EXIT_OK, EXIT_NO_PATH, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_PARTIAL = 1  # teastar bench: some experiments failed; the results are there, incomplete
+#: Picture formats ``--plot`` writes, by the file's extension (matplotlib's writers).
+PLOT_FORMATS = ("png", "jpg", "jpeg", "svg", "pdf", "webp", "tif", "tiff", "eps")
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_POINT_OPTIONS = ("--start", "--goal")
 
 
 class _Parser(argparse.ArgumentParser):
     """argparse whose errors are one line (no usage block) with exit code 2."""
 
     def error(self, message: str) -> NoReturn:
+        # "argument --time: --time must be ..." says the option's name once
+        message = re.sub(r"^argument (\S+): (?=\1 )", "", message)
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
@@ -37,29 +51,94 @@ def _point(text: str) -> tuple[float, float]:
     return x, y
 
 
+def join_point_arguments(argv: Sequence[str]) -> list[str]:
+    """``--start -2,-0.5`` and ``--start -2 -0.5`` as ``--start=-2,-0.5``: argparse takes a
+    value that starts with a minus sign for an option (every ROS map with a negative origin
+    has such points)."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        arg = argv[i]
+        if arg in _POINT_OPTIONS and i + 1 < len(argv):
+            nxt = argv[i + 1]
+            pair = i + 2 < len(argv) and re.fullmatch(_NUMBER, nxt) and re.fullmatch(
+                _NUMBER, argv[i + 2]
+            )  # fmt: skip
+            if pair:
+                out.append(f"{arg}={nxt},{argv[i + 2]}")
+                i += 3
+                continue
+            out.append(f"{arg}={nxt}")
+            i += 2
+            continue
+        out.append(arg)
+        i += 1
+    return out
+
+
 def _kernel_settings(args: argparse.Namespace) -> dict[str, Any]:
-    settings: dict[str, Any] = {"connectivity": args.connectivity, "weight": args.weight}
-    if args.planner == "teastar":
-        settings["proximity"] = args.proximity
-    return settings
+    """The kernel settings given on the command line, checked for ``--planner``."""
+    given = given_options(args, ALL_SETTINGS)
+    declared = {s.name for s in KERNEL_SETTINGS[args.planner]}
+    stray = [name for name in given if name not in declared]
+    if stray:
+        option = "--" + stray[0].replace("_", "-")
+        raise TeastarError(f"{option} does not apply to --planner {args.planner}")
+    return given
+
+
+def _json(record: dict[str, Any]) -> str:
+    """One JSON object; non-finite numbers (JSON has none) as null."""
+
+    def clean(value: Any) -> Any:
+        if isinstance(value, float) and not math.isfinite(value):
+            return None
+        if isinstance(value, dict):
+            return {k: clean(v) for k, v in value.items()}
+        if isinstance(value, list | tuple):
+            return [clean(v) for v in value]
+        return value
+
+    return json.dumps(clean(record), allow_nan=False)
+
+
+def _plot_target(path: Path | None) -> Path | None:
+    """``--plot``'s file, checked before any work: a known picture format by its extension,
+    in a folder that exists."""
+    if path is None:
+        return None
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in PLOT_FORMATS:
+        raise TeastarError(
+            f"--plot {path}: unknown picture format {path.suffix or '(none)'!r}; "
+            f"use one of {', '.join('.' + f for f in PLOT_FORMATS)}"
+        )
+    if not path.parent.is_dir():
+        raise TeastarError(f"--plot {path}: no such folder {path.parent}")
+    return path
 
 
 # -- teastar plan ---------------------------------------------------------------------------------
 def _cmd_plan(args: argparse.Namespace) -> int:
     from teastar_ompl.maps import GridMap
     from teastar_ompl.planning import plan, query_cell
-    from teastar_ompl.search import warm_up
 
-    grid_map = GridMap.load(args.map, **({"cell_size": args.cell_size} if args.cell_size else {}))
-    query_cell(grid_map, args.start, "start")
-    query_cell(grid_map, args.goal, "goal")
-    warm_up()
-    result = plan(grid_map, args.start, args.goal, args.planner, **_kernel_settings(args))
+    plot = _plot_target(args.plot)
+    settings = _kernel_settings(args)
+    grid_map = GridMap.load(args.map, **given_options(args, MAP_OPTIONS))
+    start, goal = args.start, args.goal
+    if args.cell:  # (col, row) as Moving AI scenario files give them
+        start, goal = (
+            _cell_point(grid_map, p, name) for p, name in ((start, "start"), (goal, "goal"))
+        )
+    query_cell(grid_map, start, "start")
+    query_cell(grid_map, goal, "goal")
+    result = plan(grid_map, start, goal, args.planner, **settings)
     record: dict[str, Any] = {
         "planner": args.planner,
         "map": str(args.map),
-        "start": list(args.start),
-        "goal": list(args.goal),
+        "start": list(start),
+        "goal": list(goal),
         "solved": result.solved,
         "time_s": result.time_s,
         "path_length": result.length if result.solved else None,
@@ -74,62 +153,80 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             straight_length=r.straight_length * grid_map.resolution,
             phase_times=r.phase_times,
         )
-    if args.plot:
+    if plot:
         from teastar_ompl.plotting import label_text, plot_paths
 
         text = label_text(result.time_s, result.length) if result.solved else "no path"
         plot_paths(
             grid_map,
             [result.path],
-            args.plot,
+            plot,
             labels=[args.planner],
             texts=[text],
             switches=[result.switch],
             title=f"{grid_map.name}: {args.planner}",
         )
     if args.json:
-        print(json.dumps(record))
+        print(_json(record))
     else:
-        print(f"planner     {args.planner}")
-        print(
-            f"map         {args.map} ({grid_map.width} x {grid_map.height} cells, "
-            f"resolution {grid_map.resolution:g})"
-        )
-        if not result.solved:
-            print("no path")
-        else:
-            print(f"time        {result.time_s:.6f} s")
-            print(f"path length {result.length:.4f}")
-            print(f"expansions  {result.result.expansions}")
-            if record.get("switch"):
-                sx, sy = record["switch"]
-                print(
-                    f"switch S    ({sx:g}, {sy:g}) after a straight segment of "
-                    f"{record['straight_length']:.4f}"
-                )
-        if args.plot:
-            print(f"plot        {args.plot}")
+        _print_plan(args, grid_map, result, record, plot)
     return EXIT_OK if result.solved else EXIT_NO_PATH
+
+
+def _cell_point(grid_map: Any, cell: tuple[float, float], name: str) -> tuple[float, float]:
+    col, row = cell
+    if not (col.is_integer() and row.is_integer()):
+        raise TeastarError(f"--{name} {col:g},{row:g}: --cell takes whole COL,ROW numbers")
+    if not grid_map.contains_cell(int(col), int(row)):
+        raise TeastarError(
+            f"{name} cell ({col:g}, {row:g}) is outside the {grid_map.width} x "
+            f"{grid_map.height} map"
+        )
+    return grid_map.cell_center(int(col), int(row))
+
+
+def _print_plan(args: Any, grid_map: Any, result: Any, record: dict[str, Any], plot: Any) -> None:
+    print(f"planner     {args.planner}")
+    print(
+        f"map         {args.map} ({grid_map.width} x {grid_map.height} cells, "
+        f"resolution {grid_map.resolution:g})"
+    )
+    if not result.solved:
+        print("no path")
+    else:
+        print(f"time        {result.time_s:.6f} s")
+        print(f"path length {result.length:.4f}")
+        print(f"expansions  {result.result.expansions}")
+        if record.get("switch"):
+            sx, sy = record["switch"]
+            print(
+                f"switch S    ({sx:g}, {sy:g}) after a straight segment of "
+                f"{record['straight_length']:.4f}"
+            )
+    if plot:
+        print(f"plot        {plot}")
 
 
 # -- teastar scen ---------------------------------------------------------------------------------
 def _cmd_scen(args: argparse.Namespace) -> int:
+    from teastar_ompl.files import write_atomically
     from teastar_ompl.maps import GridMap
     from teastar_ompl.maps.scenarios import check_scenarios, find_scenario_map, read_scenarios
     from teastar_ompl.scenario_runs import run_scenarios, write_paths
     from teastar_ompl.search import warm_up
 
+    settings = _kernel_settings(args)
     scenarios = read_scenarios(args.scen)
     map_path = Path(args.map) if args.map else find_scenario_map(args.scen, scenarios)
     grid_map = GridMap.load(map_path)
     check_scenarios(scenarios, grid_map, args.scen)
     warm_up()
-    summary, runs = run_scenarios(grid_map, scenarios, args.planner, **_kernel_settings(args))
+    summary, runs = run_scenarios(grid_map, scenarios, args.planner, **settings)
     summary = {"planner": args.planner, "scen": str(args.scen), "map": str(map_path), **summary}
     if args.paths:
         write_atomically(args.paths, lambda tmp: write_paths(tmp, runs))
     if args.json:
-        print(json.dumps(summary))
+        print(_json(summary))
     else:
         for key in (
             "planner",
@@ -147,26 +244,28 @@ def _cmd_scen(args: argparse.Namespace) -> int:
         ):
             value = summary[key]
             print(f"{key:17} {value:.6g}" if isinstance(value, float) else f"{key:17} {value}")
+        if summary["shorter"]:
+            print(
+                "(shorter than the optimum: TEA*'s first segment is any-angle, while the "
+                "file's optimum is an 8-connected path)"
+            )
     return EXIT_OK if summary["solved"] == summary["scenarios"] else EXIT_NO_PATH
 
 
 # -- teastar reproduce ----------------------------------------------------------------------------
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from teastar_ompl.bench.reproduce import reproduce
+    from teastar_ompl.bench.run_settings import RUNS
     from teastar_ompl.bundled import resolve
 
-    if args.runs < 1:
-        raise TeastarError(f"--runs must be at least 1, got {args.runs}")
-    markdown, out = reproduce(resolve(args.problem, "maps"), args.out, runs=args.runs)
+    runs = RUNS.parse(args.runs, "--runs")
+    markdown, out = reproduce(resolve(args.problem, "maps"), args.out, runs=runs)
     print(markdown)
     print(f"wrote {out / 'table2.csv'}, {out / 'table2.md'} and {out / 'figures'}/")
     return EXIT_OK
 
 
 # -- teastar bench --------------------------------------------------------------------------------
-EXIT_PARTIAL = 1  # some experiments failed: the results are there, but incomplete
-
-
 def _cmd_bench(args: argparse.Namespace) -> int:
     from teastar_ompl.bench.planner_sets import load_planner_set
     from teastar_ompl.bench.problems import load_problem
@@ -191,9 +290,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         planner_set,
         out,
         runs=args.runs,
-        time_limit=args.time,
+        time_limit=args.time_limit,
         seed=args.seed,
-        workers=args.workers,
+        workers=args.workers or 1,
         scheduler=args.scheduler,
         progress=not args.quiet,
     )
@@ -210,7 +309,6 @@ def _report(
     args: argparse.Namespace, problem: Any, planner_set: Any, outcome: Any, baseline: str
 ) -> None:
     """summary.csv, summary.md and plots/ from the merged database; a few lines on stdout."""
-    from teastar_ompl.bench.plots import draw_plots
     from teastar_ompl.bench.summary import write_summary
 
     out = outcome.out
@@ -223,6 +321,8 @@ def _report(
         title=f"{problem.name}: {planner_set.name} planners",
     )
     if not args.no_plots:
+        from teastar_ompl.bench.plots import draw_plots
+
         draw_plots(
             outcome.db,
             out,
@@ -254,45 +354,34 @@ def _cmd_arena(args: argparse.Namespace) -> int:
 
 # -- parser ---------------------------------------------------------------------------------------
 def _add_kernel_options(p: argparse.ArgumentParser) -> None:
-    from teastar_ompl.search.teastar_search import DEFAULT_PROXIMITY
-
     p.add_argument(
         "--planner",
-        choices=("astar", "teastar"),
+        choices=KERNELS,
         default="teastar",
         help="search algorithm (default: teastar)",
     )
-    p.add_argument(
-        "--connectivity",
-        type=int,
-        choices=(4, 8),
-        default=8,
-        help="grid moves: 8 (diagonals, no corner cutting) or 4 (default: 8)",
-    )
-    p.add_argument(
-        "--weight", type=float, default=1.0, help="heuristic weight, >= 1 (default: 1, optimal A*)"
-    )
-    p.add_argument(
-        "--proximity",
-        type=float,
-        default=DEFAULT_PROXIMITY,
-        help="TEA*: plain A* below this start-goal distance, in cells "
-        f"(default: {DEFAULT_PROXIMITY:g})",
-    )
+    add_options(p, ALL_SETTINGS)
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``teastar`` argument parser."""
+    from teastar_ompl.bench.run_settings import BENCH_OPTIONS
+
     parser = _Parser(prog="teastar", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("plan", help="plan one query on a map")
-    p.add_argument("map", type=Path, help="map file: image, ROS YAML, Moving AI .map, WKT/GeoJSON")
-    p.add_argument("--start", type=_point, required=True, help="X,Y in world units")
-    p.add_argument("--goal", type=_point, required=True, help="X,Y in world units")
-    p.add_argument("--cell-size", type=float, help="plan on cells of this size (world units)")
-    p.add_argument("--plot", type=Path, help="draw the map and path to this PNG")
+    p.add_argument("map", help="map file or bundled map name: image, ROS YAML, .map, WKT/GeoJSON")
+    p.add_argument("--start", type=_point, required=True, help="X,Y in world units (or --cell)")
+    p.add_argument("--goal", type=_point, required=True, help="X,Y in world units (or --cell)")
+    p.add_argument(
+        "--cell",
+        action="store_true",
+        help="--start and --goal are COL,ROW cells (row 0 at the top), as Moving AI gives them",
+    )
+    add_options(p, MAP_OPTIONS)
+    p.add_argument("--plot", type=Path, help="draw the map and path to this picture (.png, ...)")
     _add_kernel_options(p)
     p.set_defaults(run=_cmd_plan)
 
@@ -323,49 +412,78 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--planners", required=True, help="planner-set .toml or a bundled set's name (paper, all)"
     )
-    p.add_argument("--runs", type=int, help="runs per planner and case (default: the problem's)")
-    p.add_argument("--time", type=float, help="seconds per run (default: the problem's)")
+    add_options(p, BENCH_OPTIONS)
     p.add_argument(
         "--out", type=Path, help="output folder (default: results/bench/<problem>); rerun to resume"
     )
-    p.add_argument("--workers", type=int, default=1, help="run experiments in N processes")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask distributed scheduler")
-    p.add_argument("--seed", type=int, help="base random seed (default: random, recorded)")
-    p.add_argument("--sample", type=int, help=".scen: K scenarios spread over its buckets")
     p.add_argument(
         "--baseline", help="planner label the summary compares against (default: GridAstar)"
     )
     p.add_argument("--no-plots", action="store_true", help="skip plots/ (summary only)")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
+    p.add_argument("--verbose", action="store_true", help="show OMPL's log messages")
     p.set_defaults(run=_cmd_bench)
 
     p = sub.add_parser("arena", help="serve a benchmark database in Planner Arena (loopback)")
     p.add_argument("dir", type=Path, help="a teastar bench output folder, or a benchmark .db")
     p.add_argument("--port", type=int, default=8888, help="port on 127.0.0.1 (default: 8888)")
+    p.add_argument("--verbose", action="store_true", help="show OMPL's log messages")
     p.set_defaults(run=_cmd_arena)
     return parser
+
+
+def _quiet_ompl(verbose: bool) -> None:
+    """OMPL logs at debug level by default; our commands show warnings only (errors become
+    one line of ours), unless asked."""
+    import ompl.util as ou
+
+    ou.setLogLevel(ou.LOG_INFO if verbose else ou.LOG_NONE)
+
+
+def _terminate(signum: int, _frame: Any) -> None:
+    raise KeyboardInterrupt  # so that every finally block runs: workers stopped, files whole
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``teastar`` command; returns the exit code."""
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(join_point_arguments(argv))
     except SystemExit as exc:  # --help, or a usage error already printed as one line
         return int(exc.code or 0)
+    if args.command in ("bench", "arena"):
+        _quiet_ompl(args.verbose)
     try:
         return args.run(args)
     except TeastarError as exc:
         print(f"teastar {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except OSError as exc:  # e.g. an output folder we may not write
-        name = exc.filename or ""
+    except OSError as exc:  # an output folder we may not write, a full disk
+        name = exc.filename or getattr(exc, "filename2", None) or "output"
         print(f"teastar {args.command}: error: {name}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except MemoryError:
+        print(f"teastar {args.command}: error: out of memory", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(f"teastar {args.command}: interrupted", file=sys.stderr)
         return 130
 
 
+def run() -> None:
+    """The console entry point: `main`, then an exit that skips the interpreter's teardown
+    once OMPL is loaded (nanobind would print a leak report for objects OMPL's wheel never
+    frees; everything of ours is flushed and closed by then)."""
+    signal.signal(signal.SIGTERM, _terminate)
+    code = main()
+    if "ompl" in sys.modules:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    run()

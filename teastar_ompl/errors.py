@@ -15,8 +15,16 @@ class MapError(TeastarError):
 
 
 class ScenarioError(TeastarError):
-    """A Moving AI ``.scen`` file, or a problem file, that cannot be read."""
+    """A Moving AI ``.scen`` file that cannot be read, or that does not fit its map."""
+
+
+class BenchFileError(TeastarError):
+    """A problem file or a planner-set file (TOML) that cannot be used."""
 
 
 class QueryError(TeastarError):
-    """A start or goal that is outside the map or on an obstacle."""
+    """A start or goal that is outside the map, on an obstacle or in unknown space."""
+
+
+class SettingError(TeastarError):
+    """A setting or option with a value out of its range, of the wrong type, or unknown."""

@@ -1,25 +1,97 @@
-"""Writing result files so that a failure never corrupts what was there before."""
+"""Reading input files and writing result files so that a failure never corrupts what was there.
+
+Every result file is written aside, flushed to disk and renamed over its name, so a crash, a
+kill or a power cut leaves either the old file or the new one, never half of one.
+"""
 
 from __future__ import annotations
 
+import functools
 import os
+import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from teastar_ompl.errors import TeastarError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+@functools.cache
+def _umask() -> int:
+    # os.umask can only be read by setting it; once per process, before any thread of ours.
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _fsync_dir(folder: Path) -> None:
+    """Make a rename in ``folder`` durable (no-op where directories cannot be opened)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
 
 def write_atomically(path: str | Path, write: Callable[[Path], Any]) -> Path:
-    """Call ``write(tmp)`` on a temporary file beside ``path``, then rename it over ``path``,
-    so a failure never leaves a half-written file where a good one was."""
+    """Call ``write(tmp)`` on a temporary file beside ``path``, flush it to disk, then rename
+    it over ``path``, so a failure never leaves a half-written file where a good one was.
+
+    The file gets the permissions the umask gives a new file (``mkstemp`` alone would make
+    it private to its owner).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
     os.close(fd)
     try:
         write(Path(tmp))
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    _fsync_dir(path.parent)
     return path
+
+
+def write_text_atomically(path: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` as `write_atomically` does."""
+    return write_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def read_toml(
+    path: Path, error: type[TeastarError], keys: set[str] | None = None
+) -> dict[str, Any]:
+    """A TOML file as a dict; ``error`` naming the file for a missing, unreadable or malformed
+    one, or for top-level keys outside ``keys`` (when given)."""
+    try:
+        with open(path, "rb") as f:
+            doc = tomllib.load(f)
+    except FileNotFoundError:
+        raise error(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise error(f"{path}: cannot read: is a directory") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise error(f"{path}: not a UTF-8 text file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: malformed TOML: {exc}") from None
+    unknown = sorted(set(doc) - keys) if keys is not None else []
+    if unknown:
+        raise error(f"{path}: unknown key(s) {', '.join(unknown)}")
+    return doc

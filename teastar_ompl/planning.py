@@ -1,27 +1,48 @@
 """Planning on a `GridMap` in world coordinates with the search kernels (no OMPL).
 
-Start and goal snap to the cells that hold them; the path runs through cell centres, so its
-length is the grid path's length times the map's resolution.
+A start or goal point joins the grid at the centre of a free cell that a clear segment reaches
+(its own cell, else the nearest of the 8 around it), the rule the OMPL planners use too; the
+path runs from the exact start point through cell centres to the exact goal point.
 """
 
 from __future__ import annotations
 
 import math
 import time
+import weakref
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from teastar_ompl.errors import QueryError
-from teastar_ompl.maps.grid import GridMap
-from teastar_ompl.search import SearchGrid, SearchResult, TeastarResult, astar, teastar
+from teastar_ompl.maps.grid_map import GridMap
+from teastar_ompl.search import KERNELS, SearchGrid, SearchResult, TeastarResult, astar, teastar
+from teastar_ompl.search.line_of_sight import point_segment_clear
+from teastar_ompl.search.settings import kernel_settings
 
-PLANNERS = ("astar", "teastar")
+Point = tuple[float, float]
+Cell = tuple[int, int]
+# Candidate cells for joining a point to the grid: its own cell, then the 8 around it.
+_AROUND = [(0, 0)] + [(dc, dr) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dc or dr]
+
+# One search grid per map, for as long as the map lives (a GridMap is immutable, so the grid
+# never goes stale). Kept here, not on the map, so maps pickle as what they are.
+_SEARCH_GRIDS: weakref.WeakKeyDictionary[GridMap, SearchGrid] = weakref.WeakKeyDictionary()
 
 
-def query_cell(grid_map: GridMap, xy: tuple[float, float], name: str = "start") -> tuple[int, int]:
-    """The free cell holding world point ``xy``; QueryError when it is off the map or blocked."""
+def search_grid(grid_map: GridMap) -> SearchGrid:
+    """The map's `SearchGrid`, built on first use and kept while the map lives."""
+    grid = _SEARCH_GRIDS.get(grid_map)
+    if grid is None:
+        grid = _SEARCH_GRIDS[grid_map] = SearchGrid(grid_map.occupied)
+    return grid
+
+
+def query_cell(grid_map: GridMap, xy: Point, name: str = "start") -> Cell:
+    """The free cell holding world point ``xy``; QueryError when it is off the map, on an
+    obstacle, in unknown space or within the robot radius of an obstacle."""
     x, y = (float(v) for v in xy)
     if not (math.isfinite(x) and math.isfinite(y)) or not grid_map.contains_point(x, y):
         x0, y0, x1, y1 = grid_map.extent
@@ -29,32 +50,77 @@ def query_cell(grid_map: GridMap, xy: tuple[float, float], name: str = "start") 
             f"{name} ({x:g}, {y:g}) is outside the map "
             f"(x in [{x0:g}, {x1:g}], y in [{y0:g}, {y1:g}])"
         )
-    cell = grid_map.world_to_cell(x, y)
-    if not grid_map.is_free(*cell):
-        raise QueryError(
-            f"{name} ({x:g}, {y:g}) is on an obstacle (cell col {cell[0]}, row {cell[1]})"
-        )
-    return cell
+    col, row = grid_map.world_to_cell(x, y)
+    if not grid_map.is_free(col, row):
+        where = f"(cell col {col}, row {row})"
+        if grid_map.is_unknown(col, row):
+            raise QueryError(
+                f"{name} ({x:g}, {y:g}) is in unknown space {where}; unknown='free' "
+                "(--unknown free) plans through unknown space"
+            )
+        if grid_map.inflation is not None and grid_map.inflation[row, col]:
+            raise QueryError(
+                f"{name} ({x:g}, {y:g}) is closer than the robot radius "
+                f"{grid_map.robot_radius:g} to an obstacle {where}"
+            )
+        raise QueryError(f"{name} ({x:g}, {y:g}) is on an obstacle {where}")
+    return col, row
 
 
-def search_grid(grid_map: GridMap) -> SearchGrid:
-    """The map's `SearchGrid`, built once per map and kept with it."""
-    cached = getattr(grid_map, "_search_grid", None)
-    if cached is None:
-        cached = SearchGrid(grid_map.occupied)
-        object.__setattr__(grid_map, "_search_grid", cached)
-    return cached
+def join_cell(
+    grid_map: GridMap, grid: SearchGrid, xy: Point, clear: Callable[[Point, Point], bool]
+) -> Cell | None:
+    """The free cell whose centre a clear segment joins to point ``xy`` (``clear(xy,
+    centre)`` says which): the point's own cell, else the nearest of the 8 around it; None
+    when there is none."""
+    col, row = grid_map.world_to_cell(*xy)
+    candidates = []
+    for dc, dr in _AROUND:
+        c, r = col + dc, row + dr
+        if grid.is_free(c, r):
+            centre = grid_map.cell_center(c, r)
+            candidates.append((dc != 0 or dr != 0, math.dist(centre, xy), (c, r), centre))
+    candidates.sort()
+    for _, _, cell, centre in candidates:
+        if clear(xy, centre):
+            return cell
+    return None
 
 
-def run_search(
-    grid: SearchGrid, planner: str, start: tuple[int, int], goal: tuple[int, int], **settings: Any
-) -> SearchResult:
-    """Run ``planner`` ("astar" or "teastar") between two cells."""
+def segment_checker(grid_map: GridMap, grid: SearchGrid) -> Callable[[Point, Point], bool]:
+    """Whether the world segment between two points touches free cells only (the supercover
+    rule of `point_segment_clear`, the pixel motion validator's rule)."""
+    res, height = grid_map.resolution, grid_map.height
+
+    def to_cells(p: Point) -> Point:
+        mx, my = grid_map.to_map_frame(*p)
+        return mx / res, height - my / res
+
+    def clear(a: Point, b: Point) -> bool:
+        return point_segment_clear(grid, *to_cells(a), *to_cells(b))
+
+    return clear
+
+
+def run_search(grid: SearchGrid, planner: str, start: Cell, goal: Cell, **settings: Any) -> Any:
+    """Run kernel ``planner`` ("astar", "teastar", ...) between two cells."""
+    settings = kernel_settings(planner, settings)
     if planner == "astar":
         return astar(grid, start, goal, **settings)
-    if planner == "teastar":
-        return teastar(grid, start, goal, **settings)
-    raise QueryError(f"unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
+    return teastar(grid, start, goal, **settings)
+
+
+def path_points(
+    grid_map: GridMap, start_xy: Point, cells: np.ndarray, goal_xy: Point
+) -> list[Point]:
+    """The world path: the start point, the centres of ``cells``, the goal point (repeated
+    points dropped)."""
+    points = [tuple(start_xy), *map(tuple, grid_map.cell_centers(cells).tolist()), tuple(goal_xy)]
+    out = [points[0]]
+    for p in points[1:]:
+        if p != out[-1]:
+            out.append(p)
+    return out
 
 
 @dataclass(frozen=True)
@@ -62,10 +128,13 @@ class MapPlan:
     """A plan on a map.
 
     Attributes:
-        planner: "astar" or "teastar".
+        planner: "astar", "teastar", ...
         result: the kernel's result (cells; lengths in cells).
-        path: (n, 2) world coordinates of the path's turning points (cell centres).
-        length: the path's length in world units.
+        path: (n, 2) world coordinates: the start point, the turning points (cell centres),
+            the goal point.
+        length: the length of ``path`` in world units.
+        grid_length: the length between the start and goal cells' centres (the kernel's
+            length times the resolution), the length the paper measures.
         time_s: the search's own time (no loading, no compiling).
         switch: TEA*'s switching point S in world coordinates, if any.
     """
@@ -74,8 +143,9 @@ class MapPlan:
     result: SearchResult
     path: np.ndarray
     length: float
+    grid_length: float
     time_s: float
-    switch: tuple[float, float] | None
+    switch: Point | None
 
     @property
     def solved(self) -> bool:
@@ -84,17 +154,15 @@ class MapPlan:
 
 
 def plan(
-    grid_map: GridMap,
-    start_xy: tuple[float, float],
-    goal_xy: tuple[float, float],
-    planner: str = "teastar",
-    **settings: Any,
+    grid_map: GridMap, start_xy: Point, goal_xy: Point, planner: str = "teastar", **settings: Any
 ) -> MapPlan:
     """Plan from ``start_xy`` to ``goal_xy`` (world units) on ``grid_map``.
 
-    ``settings`` go to the kernel (connectivity, weight, precompute_heuristic; TEA*: proximity,
-    in cells). Raises QueryError for a start or goal off the map or on an obstacle.
+    ``settings`` go to the kernel (see `teastar_ompl.search.settings`). Raises QueryError for
+    a start or goal off the map or blocked, SettingError for a bad setting.
     """
+    if planner not in KERNELS:
+        raise QueryError(f"unknown planner {planner!r}; choose from {', '.join(KERNELS)}")
     start = query_cell(grid_map, start_xy, "start")
     goal = query_cell(grid_map, goal_xy, "goal")
     grid = search_grid(grid_map)
@@ -103,13 +171,18 @@ def plan(
     elapsed = time.perf_counter() - t0
     switch = None
     if isinstance(result, TeastarResult) and result.switch is not None:
-        sx, sy = grid_map.cell_centers([result.switch])[0]
-        switch = (float(sx), float(sy))
+        switch = grid_map.cell_center(*result.switch)
+    if result.found:
+        path = np.array(path_points(grid_map, start_xy, result.waypoints, goal_xy))
+        length = float(np.hypot(*np.diff(path, axis=0).T).sum())
+    else:
+        path, length = np.empty((0, 2)), math.inf
     return MapPlan(
         planner=planner,
         result=result,
-        path=grid_map.cell_centers(result.waypoints),
-        length=result.length * grid_map.resolution,
+        path=path,
+        length=length,
+        grid_length=result.length * grid_map.resolution,
         time_s=elapsed,
         switch=switch,
     )

@@ -11,7 +11,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from teastar_ompl.files import write_atomically
-from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.maps.grid_map import GridMap
 
 # Figures are built without pyplot, so drawing files never changes the backend of a notebook
 # or a program that imports us.

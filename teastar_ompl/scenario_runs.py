@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.maps.scenarios import Scenario
 from teastar_ompl.planning import run_search, search_grid
 from teastar_ompl.search import SearchResult

@@ -17,19 +17,15 @@ from pathlib import Path
 
 import pytest
 
+from teastar_ompl.bench.backends import execute
 from teastar_ompl.bench.database import read_runs
+from teastar_ompl.bench.experiment import ExperimentFailure, ExperimentTask, experiment_seed
+from teastar_ompl.bench.folder import read_manifest
 from teastar_ompl.bench.planner_sets import PlannerSpec, load_planner_set
 from teastar_ompl.bench.problems import load_problem
-from teastar_ompl.bench.runner import (
-    ExperimentFailure,
-    ExperimentTask,
-    Progress,
-    execute,
-    experiment_seed,
-    read_manifest,
-    resolve_settings,
-    run_bench,
-)
+from teastar_ompl.bench.progress import Progress
+from teastar_ompl.bench.run_settings import resolve_settings
+from teastar_ompl.bench.runner import run_bench
 from teastar_ompl.bench.summary import COLUMNS, quartiles, write_summary
 from teastar_ompl.cli import main
 from teastar_ompl.errors import TeastarError
@@ -344,9 +340,9 @@ def test_an_unreachable_scheduler_is_one_line(capsys, files: tuple, tmp_path, mo
     pytest.importorskip("distributed")
     import socket
 
-    from teastar_ompl.bench import runner
+    from teastar_ompl.bench import backends
 
-    monkeypatch.setattr(runner, "DASK_CONNECT_TIMEOUT", "1s")
+    monkeypatch.setattr(backends, "DASK_CONNECT_TIMEOUT", "1s")
     with socket.socket() as s:  # a port nobody listens on
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
@@ -379,7 +375,7 @@ class Broken(TEAstar):
 def test_a_crashing_planner_is_recorded_and_the_rest_goes_on(
     files: tuple, tmp_path, monkeypatch, capsys
 ) -> None:
-    monkeypatch.setitem(registry.PLANNERS, "Broken", Broken)
+    monkeypatch.setitem(registry.PLANNER_FACTORIES, "Broken", Broken)
     planners = write_planners(
         tmp_path, '[planners.Broken]\ntype = "Broken"\n[planners.GridAstar]\ntype = "GridAstar"\n'
     )
@@ -405,7 +401,7 @@ def test_a_crashing_planner_is_recorded_and_the_rest_goes_on(
 
 
 def test_an_experiment_where_nothing_solves_still_summarises(tmp_path, monkeypatch) -> None:
-    monkeypatch.setitem(registry.PLANNERS, "Broken", Broken)
+    monkeypatch.setitem(registry.PLANNER_FACTORIES, "Broken", Broken)
     problem = load_problem(write_problem(tmp_path, {"a": CASES["across"]}))
     planners = load_planner_set(write_planners(tmp_path, '[planners.B]\ntype = "Broken"\n'))
     outcome = run_bench(problem, planners, tmp_path / "none", runs=1, progress=False)

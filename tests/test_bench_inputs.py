@@ -9,7 +9,7 @@ import pytest
 from teastar_ompl.bench.planner_sets import load_planner_set
 from teastar_ompl.bench.problems import load_problem
 from teastar_ompl.bundled import resolve
-from teastar_ompl.errors import ScenarioError
+from teastar_ompl.errors import BenchFileError
 
 ROOT = Path(__file__).parent.parent
 DATA = Path(__file__).parent / "data" / "movingai"
@@ -22,7 +22,7 @@ def write(tmp_path: Path, name: str, text: str) -> Path:
 
 
 def one_line_error(path: Path, loader, *args) -> str:
-    with pytest.raises(ScenarioError) as info:
+    with pytest.raises(BenchFileError) as info:
         loader(path, *args)
     message = str(info.value)
     assert "\n" not in message and str(path) in message

@@ -17,8 +17,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from teastar_ompl.errors import MapError, TeastarError
-from teastar_ompl.maps import GridMap, load_map, rasterize_polygons
-from teastar_ompl.maps.transforms import coarsen, distance_field, inflate
+from teastar_ompl.maps import GridMap, load_map
 
 DATA = Path(__file__).parent / "data" / "movingai"
 
@@ -187,7 +186,7 @@ def test_ros_yaml_defaults_thresholds(tmp_path: Path) -> None:
         ({"image": None}, "'image'"),
         ({"resolution": None}, "'resolution'"),
         ({"origin": None}, "'origin'"),
-        ({"origin": [0.0, 0.0, 0.5]}, "yaw"),
+        ({"origin": [0.0, 0.0, "north"]}, "origin"),
         ({"resolution": -1}, "resolution"),
         ({"resolution": "fine"}, "resolution"),
         ({"negate": 2}, "negate"),
@@ -358,7 +357,7 @@ def test_every_error_is_one_line_naming_the_file(tmp_path: Path) -> None:
 
 # -- polygons ---------------------------------------------------------------------------------
 def test_square_polygon_blocks_the_expected_cells() -> None:
-    grid = rasterize_polygons([shapely.box(2, 3, 5, 6)], (0, 0, 10, 10), 1.0)
+    grid = GridMap.from_polygons([shapely.box(2, 3, 5, 6)], (0, 0, 10, 10), 1.0)
     expected = np.zeros((10, 10), dtype=bool)
     expected[4:7, 2:5] = True  # columns 2-4; y from 3 to 6 is rows 6 down to 4
     assert grid.occupied.tolist() == expected.tolist()
@@ -367,18 +366,18 @@ def test_square_polygon_blocks_the_expected_cells() -> None:
 
 def test_cell_centres_on_the_boundary_count_as_inside() -> None:
     # Edges at x = 0.5 and 2.5, y = 0.5 and 1.5 pass through cell centres.
-    grid = rasterize_polygons([shapely.box(0.5, 0.5, 2.5, 1.5)], (0, 0, 4, 4), 1.0)
+    grid = GridMap.from_polygons([shapely.box(0.5, 0.5, 2.5, 1.5)], (0, 0, 4, 4), 1.0)
     assert int(grid.occupied.sum()) == 6
     assert grid.occupied[2:4, 0:3].all()
     # The same at a resolution that is not exact in binary.
-    fine = rasterize_polygons([shapely.box(0.25, 0.25, 0.45, 0.35)], (0, 0, 1, 1), 0.1)
+    fine = GridMap.from_polygons([shapely.box(0.25, 0.25, 0.45, 0.35)], (0, 0, 1, 1), 0.1)
     assert int(fine.occupied.sum()) == 6
 
 
 def test_polygons_match_a_cell_by_cell_reference() -> None:
     ring = shapely.Point(0.3, -0.4).buffer(1.1).difference(shapely.Point(0.3, -0.4).buffer(0.5))
     shapes = [ring, shapely.MultiPolygon([shapely.box(-2, 1, -1.5, 2), shapely.box(1, 1, 2, 1.5)])]
-    grid = rasterize_polygons(shapes, (-2.0, -2.0, 2.0, 2.0), 0.125)
+    grid = GridMap.from_polygons(shapes, (-2.0, -2.0, 2.0, 2.0), 0.125)
     union = shapely.union_all(shapes)
     expected = [
         [union.covers(shapely.Point(grid.cell_center(c, r))) for c in range(grid.width)]
@@ -435,10 +434,10 @@ def test_geojson_bounds_and_resolution_from_the_file(tmp_path: Path) -> None:
 
 def test_rasterize_rejects_lines_and_bad_bounds() -> None:
     with pytest.raises(MapError, match="LineString"):
-        rasterize_polygons([shapely.LineString([(0, 0), (1, 1)])], (0, 0, 2, 2), 1.0)
+        GridMap.from_polygons([shapely.LineString([(0, 0), (1, 1)])], (0, 0, 2, 2), 1.0)
     with pytest.raises(MapError, match="whole number"):
-        rasterize_polygons([], (0, 0, 2.5, 2), 1.0)
-    assert not rasterize_polygons([], (0, 0, 3, 2), 1.0).occupied.any()
+        GridMap.from_polygons([], (0, 0, 2.5, 2), 1.0)
+    assert not GridMap.from_polygons([], (0, 0, 3, 2), 1.0).occupied.any()
 
 
 # -- coarsen ----------------------------------------------------------------------------------
@@ -456,10 +455,10 @@ def test_coarsen_keeps_the_lower_left_corner_and_pads_top_and_right() -> None:
     occ[0, 0] = True  # top-left pixel: lands in the top coarse row, with padding above it
     occ[2, 2] = True  # bottom-right pixel: lands in the right coarse column
     grid = GridMap.from_array(occ)
-    coarse = coarsen(grid, 2.0)
+    coarse = grid.coarsen(2.0)
     assert coarse.occupied.tolist() == [[True, False], [False, True]]
     assert coarse.origin == grid.origin and coarse.extent == (0.0, 0.0, 4.0, 4.0)
-    assert not coarsen(GridMap.from_array(np.zeros((3, 3))), 2.0).occupied.any()
+    assert not GridMap.from_array(np.zeros((3, 3))).coarsen(2.0).occupied.any()
 
 
 @settings(max_examples=100, deadline=None)
@@ -476,11 +475,11 @@ def test_coarsen_matches_a_world_frame_reference(occ: np.ndarray, k: int) -> Non
 
 def test_coarsen_rejects_sizes_that_are_not_multiples() -> None:
     grid = GridMap.from_array(np.zeros((4, 4)), 0.1)
-    assert coarsen(grid, 0.3).occupied.shape == (2, 2)  # 0.3 / 0.1 is 2.9999999999999996
-    assert coarsen(grid, 0.1).occupied.tolist() == grid.occupied.tolist()
+    assert grid.coarsen(0.3).occupied.shape == (2, 2)  # 0.3 / 0.1 is 2.9999999999999996
+    assert grid.coarsen(0.1).occupied.tolist() == grid.occupied.tolist()
     for bad in (0.25, 0.05, 0.0, -0.2, math.nan):
         with pytest.raises(MapError):
-            coarsen(grid, bad)
+            grid.coarsen(bad)
 
 
 # -- inflate ----------------------------------------------------------------------------------
@@ -492,7 +491,7 @@ def test_inflating_one_pixel_blocks_exactly_the_disc(cells2: int) -> None:
     radius = math.sqrt(cells2) * 0.3  # exactly the distance to some cells: they are in
     rows, cols = np.indices(occ.shape)
     expected = (rows - 10) ** 2 + (cols - 11) ** 2 <= cells2
-    assert inflate(grid, radius).occupied.tolist() == expected.tolist()
+    assert grid.inflate(radius).occupied.tolist() == expected.tolist()
     just_short = (rows - 10) ** 2 + (cols - 11) ** 2 < cells2
     assert grid.inflate(radius * (1 - 1e-6)).occupied.tolist() == just_short.tolist()
 
@@ -521,7 +520,7 @@ def test_inflate_matches_brute_force(occ: np.ndarray, radius: float) -> None:
 @given(small_maps)
 def test_distance_field_matches_brute_force(occ: np.ndarray) -> None:
     grid = GridMap.from_array(occ, 0.25)
-    field = distance_field(grid)
+    field = grid.distance_field()
     assert field.dtype == np.float64 and field.shape == occ.shape
     expected = np.sqrt(brute_squared_distance(occ)) * 0.25
     np.testing.assert_array_equal(field, expected)

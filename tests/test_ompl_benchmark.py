@@ -21,7 +21,7 @@ import pytest
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps import GridMap, read_scenarios
 from teastar_ompl.planners import GridAstar, TEAstar, make_setup, set_query
-from teastar_ompl.planners.experiment import record_extras
+from teastar_ompl.planners.benchmark_extras import record_extras
 
 ou.setLogLevel(ou.LOG_NONE)
 
@@ -202,7 +202,7 @@ import gc
 import ompl.geometric as og, ompl.tools as ot, ompl.util as ou
 from teastar_ompl.maps import GridMap
 from teastar_ompl.planners import TEAstar, make_setup, set_query
-from teastar_ompl.planners.experiment import record_extras
+from teastar_ompl.planners.benchmark_extras import record_extras
 ou.setLogLevel(ou.LOG_NONE)
 ss = make_setup(GridMap.load({str(DATA / "arena2.map")!r}))
 set_query(ss, (100.5, 100.5), (200.5, 150.5))

@@ -28,7 +28,7 @@ from teastar_ompl.planners import (
     make_setup,
     set_query,
 )
-from teastar_ompl.planners.registry import EXCLUDED, PLANNERS, make_planner
+from teastar_ompl.planners.registry import EXCLUDED, PLANNER_FACTORIES, make_planner
 from teastar_ompl.search import DEFAULT_PROXIMITY
 
 ou.setLogLevel(ou.LOG_NONE)
@@ -366,6 +366,7 @@ def test_default_settings(arena: og.SimpleSetup) -> None:
     assert tea.getName() == "TEAstar" and astar.getName() == "GridAstar"
     assert tea.settings() == {
         "proximity": DEFAULT_PROXIMITY,
+        "search": "astar",
         "connectivity": 8,
         "weight": 1.0,
         "precompute_heuristic": False,
@@ -466,20 +467,23 @@ def test_unsupported_spaces_are_refused() -> None:
     ss = disc_space(3)
     with pytest.raises(TeastarError, match="2-D RealVectorStateSpace"):
         TEAstar(ss.getSpaceInformation())
-    se2 = og.SimpleSetup(ob.SE2StateSpace())
-    with pytest.raises(TeastarError, match="2-D RealVectorStateSpace"):
-        GridAstar(se2.getSpaceInformation())
-    del ss, se2
+    so2 = og.SimpleSetup(ob.SO2StateSpace())
+    with pytest.raises(TeastarError, match="2-D RealVectorStateSpace or an SE2StateSpace"):
+        GridAstar(so2.getSpaceInformation())
+    unbounded = og.SimpleSetup(ob.SE2StateSpace())  # SE2 is planned on, once it has bounds
+    with pytest.raises(TeastarError, match="finite bounds"):
+        GridAstar(unbounded.getSpaceInformation())
+    del ss, so2, unbounded
 
 
 # -- registry -----------------------------------------------------------------------------------
 def test_registry_builds_every_planner(arena: og.SimpleSetup) -> None:
     si = arena.getSpaceInformation()
     assert {"TEAstar", "GridAstar", "RRTstar", "PRM", "RRTConnect", "BITstar", "FMT"} <= set(
-        PLANNERS
+        PLANNER_FACTORIES
     )
-    assert "AORRTC" not in PLANNERS
-    for name in PLANNERS:
+    assert "AORRTC" not in PLANNER_FACTORIES
+    for name in PLANNER_FACTORIES:
         planner = make_planner(name, si)
         assert isinstance(planner, getattr(og, name, ob.Planner))
         if name in ("TEAstar", "GridAstar"):
@@ -517,7 +521,7 @@ def test_every_planners_solution_is_pixel_valid(arena: og.SimpleSetup) -> None:
     set_query(arena, world(ARENA, s.start), world(ARENA, s.goal))
     si = arena.getSpaceInformation()
     solved = []
-    for name in PLANNERS:
+    for name in PLANNER_FACTORIES:
         planner = make_planner(name, si)
         arena.setPlanner(planner)
         arena.solve(0.25)

@@ -11,7 +11,7 @@ import pytest
 import shapely.geometry
 
 from teastar_ompl.bench.problems import load_problem
-from teastar_ompl.maps import GridMap, rasterize_polygons
+from teastar_ompl.maps import GridMap
 from teastar_ompl.planning import query_cell, search_grid
 from teastar_ompl.search import astar, line_clear
 
@@ -31,7 +31,7 @@ def arena(problem) -> GridMap:
 def test_the_png_is_the_rasterised_polygons() -> None:
     doc = json.loads((MAPS / "paper-arena.geojson").read_text())
     geoms = [shapely.geometry.shape(f["geometry"]) for f in doc["features"]]
-    expected = rasterize_polygons(geoms, doc["bounds"], doc["resolution"]).occupied
+    expected = GridMap.from_polygons(geoms, doc["bounds"], doc["resolution"]).occupied
     image = cv2.imread(str(MAPS / "paper-arena.png"), cv2.IMREAD_GRAYSCALE)
     assert image.shape == (500, 500)
     np.testing.assert_array_equal(image < 128, expected)

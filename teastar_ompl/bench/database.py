@@ -95,30 +95,10 @@ def read_runs(db: Path) -> list[RunRow]:
     ]
 
 
-def read_experiments(db: Path) -> list[dict[str, object]]:
-    """Every experiment's row (name, limits, seed, our parameters ...), in database order."""
-    with _connect(db) as conn:
-        conn.row_factory = sqlite3.Row
-        return [dict(row) for row in conn.execute("SELECT * FROM experiments ORDER BY id")]
-
-
-def read_planners(db: Path) -> list[str]:
-    """The planners' labels, in the order they first appear."""
-    with _connect(db) as conn:
-        names = [r[0] for r in conn.execute("SELECT name FROM plannerConfigs ORDER BY id")]
-    labels: list[str] = []
-    for name in names:
-        if planner_label(name) not in labels:
-            labels.append(planner_label(name))
-    return labels
-
-
 __all__ = [
     "DB_NAME",
     "RunRow",
     "build_database",
     "planner_label",
-    "read_experiments",
-    "read_planners",
     "read_runs",
 ]

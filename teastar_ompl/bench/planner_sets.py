@@ -18,8 +18,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from teastar_ompl.bench.problems import read_toml
-from teastar_ompl.errors import ScenarioError, TeastarError
+from teastar_ompl.errors import BenchFileError, TeastarError
+from teastar_ompl.files import read_toml
+from teastar_ompl.values import text
 
 
 @dataclass(frozen=True)
@@ -50,27 +51,31 @@ def load_planner_set(path: str | Path, check: bool = True) -> PlannerSet:
     an unknown planner or a bad setting is reported (one line naming the file) before any
     benchmark starts."""
     path = Path(path)
-    doc = read_toml(path, {"name", "description", "planners"})
+    doc = read_toml(path, BenchFileError, {"name", "description", "planners"})
     table = doc.get("planners")
     if not isinstance(table, dict) or not table:
-        raise ScenarioError(f"{path}: no planners (add [planners.LABEL] tables with a type)")
+        raise BenchFileError(f"{path}: no planners (add [planners.LABEL] tables with a type)")
     specs = []
     for label, spec in table.items():
+        # labels name OMPL's planners in its line-based log, and in the database
+        text(label, f"{path}: planner label", BenchFileError, max_length=100)
         if not isinstance(spec, dict) or not isinstance(spec.get("type"), str):
-            raise ScenarioError(f'{path}: planner {label!r} needs type = "<registry name>"')
+            raise BenchFileError(f'{path}: planner {label!r} needs type = "<registry name>"')
         settings = {k: v for k, v in spec.items() if k != "type"}
         specs.append(PlannerSpec(label, spec["type"], settings))
-    planner_set = PlannerSet(str(doc.get("name", path.stem)), path, tuple(specs))
+    name = text(str(doc.get("name", path.stem)), f"{path}: name", BenchFileError)
+    planner_set = PlannerSet(name, path, tuple(specs))
     if check:
         check_planners(planner_set)
     return planner_set
 
 
 def check_planners(planner_set: PlannerSet) -> None:
-    """Build each planner on a 4 x 4 map; ScenarioError naming the file and label on failure."""
+    """Build each planner on a 4 x 4 map; BenchFileError naming the file and label on
+    failure."""
     import numpy as np
 
-    from teastar_ompl.maps.grid import GridMap
+    from teastar_ompl.maps.grid_map import GridMap
     from teastar_ompl.planners import make_setup
     from teastar_ompl.planners.registry import make_planner
 
@@ -80,4 +85,4 @@ def check_planners(planner_set: PlannerSet) -> None:
         try:
             make_planner(spec.type, si, **spec.settings)
         except TeastarError as exc:
-            raise ScenarioError(f"{planner_set.source}: planner {spec.label!r}: {exc}") from None
+            raise BenchFileError(f"{planner_set.source}: planner {spec.label!r}: {exc}") from None

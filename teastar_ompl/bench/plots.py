@@ -1,7 +1,7 @@
 """Benchmark figures in ``DIR/plots/``: box plots of time and path length per case, success
 rates, and per case each planner's median-length path over the map.
 
-The paths are the benchmark's own: `runner.run_experiment` copies each exact solution in a
+The paths are the benchmark's own: `experiment.run_experiment` copies each exact solution in a
 post-run event and keeps, per planner, the run of median length (``logs/<case>.paths.json``);
 no planner is run again for the pictures.
 """
@@ -18,8 +18,8 @@ from matplotlib import ticker
 from matplotlib.figure import Figure
 
 from teastar_ompl.bench.database import RunRow, read_runs
-from teastar_ompl.bench.runner import log_name, read_paths
-from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.bench.folder import log_name, read_paths
+from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.plotting import save_figure
 
 _COLUMNS = 4

@@ -19,14 +19,13 @@ the buckets), the map being found beside it.
 
 from __future__ import annotations
 
-import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from teastar_ompl.errors import QueryError, ScenarioError
-from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.errors import BenchFileError, QueryError
+from teastar_ompl.files import read_toml
+from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.maps.scenarios import (
     check_scenarios,
     find_scenario_map,
@@ -34,12 +33,9 @@ from teastar_ompl.maps.scenarios import (
     sample_scenarios,
 )
 from teastar_ompl.planning import query_cell
+from teastar_ompl.values import point, positive, text
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
-
+#: Defaults of a problem file's ``runs`` and ``time_limit`` (`run_settings` checks them).
 DEFAULT_RUNS = 10
 DEFAULT_TIME_LIMIT = 5.0
 _TOP_KEYS = {
@@ -88,80 +84,50 @@ class Problem:
         return GridMap.load(self.map_path, **self.map_options)
 
 
-def read_toml(path: Path, keys: set[str] | None = None) -> dict[str, Any]:
-    """A TOML file as a dict; ScenarioError naming the file for a missing or malformed one, or
-    one with top-level keys outside ``keys`` (when given)."""
-    try:
-        with open(path, "rb") as f:
-            doc = tomllib.load(f)
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such file") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: malformed TOML: {exc}") from None
-    unknown = sorted(set(doc) - keys) if keys is not None else []
-    if unknown:
-        raise ScenarioError(f"{path}: unknown key(s) {', '.join(unknown)}")
-    return doc
-
-
-def _point(value: Any, where: str) -> tuple[float, float]:
-    ok = isinstance(value, list) and len(value) == 2
-    if ok and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value):
-        x, y = float(value[0]), float(value[1])
-        if math.isfinite(x) and math.isfinite(y):
-            return x, y
-    raise ScenarioError(f"{where} must be [x, y] (two numbers), got {value!r}")
-
-
-def _positive(value: Any, where: str, kind: type) -> Any:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-        raise ScenarioError(f"{where} must be a positive number, got {value!r}")
-    if kind is int and value != int(value):
-        raise ScenarioError(f"{where} must be a whole number, got {value!r}")
-    return kind(value)
-
-
 def _toml_problem(path: Path) -> Problem:
-    doc = read_toml(path, _TOP_KEYS)
+    from teastar_ompl.bench.run_settings import RUNS, TIME_LIMIT
+
+    doc = read_toml(path, BenchFileError, _TOP_KEYS)
     if not isinstance(doc.get("map"), str):
-        raise ScenarioError(f"{path}: missing 'map' (the map file, relative to this file)")
+        raise BenchFileError(f"{path}: missing 'map' (the map file, relative to this file)")
     map_path = (path.parent / doc["map"]).resolve()
     if not map_path.is_file():
-        raise ScenarioError(f"{path}: map {doc['map']!r} not found ({map_path})")
+        raise BenchFileError(f"{path}: map {doc['map']!r} not found ({map_path})")
     options = doc.get("map_options", {})
     if not isinstance(options, dict):
-        raise ScenarioError(f"{path}: [map_options] must be a table")
+        raise BenchFileError(f"{path}: [map_options] must be a table")
     cases_doc = doc.get("cases")
     if not isinstance(cases_doc, dict) or not cases_doc:
-        raise ScenarioError(f"{path}: no cases (add [cases.NAME] tables with start and goal)")
+        raise BenchFileError(f"{path}: no cases (add [cases.NAME] tables with start and goal)")
     cases = []
     for name, spec in cases_doc.items():
         where = f"{path}: case {name!r}"
         if not isinstance(spec, dict) or "start" not in spec or "goal" not in spec:
-            raise ScenarioError(f"{where} needs start = [x, y] and goal = [x, y]")
+            raise BenchFileError(f"{where} needs start = [x, y] and goal = [x, y]")
+        text(name, f"{path}: case name", BenchFileError)
         extra = {k: v for k, v in spec.items() if k not in ("start", "goal")}
-        cases.append(
-            Case(
-                name,
-                _point(spec["start"], f"{where} start"),
-                _point(spec["goal"], f"{where} goal"),
-                extra,
-            )
-        )
+        for key, value in extra.items():  # kept in OMPL's line-based log
+            text(key, f"{where}: key", BenchFileError)
+            if isinstance(value, str):
+                text(value, f"{where}: {key}", BenchFileError)
+        start = point(spec["start"], f"{where} start", BenchFileError)
+        goal = point(spec["goal"], f"{where} goal", BenchFileError)
+        cases.append(Case(name, start, goal, extra))
+    where = f"{path}:"
     return Problem(
-        name=str(doc.get("name", path.stem)),
+        name=text(str(doc.get("name", path.stem)), f"{where} name", BenchFileError),
         source=path,
         map_path=map_path,
         map_options=dict(options),
         cases=tuple(cases),
-        runs=_positive(doc.get("runs", DEFAULT_RUNS), f"{path}: runs", int),
-        time_limit=_positive(
-            doc.get("time_limit", DEFAULT_TIME_LIMIT), f"{path}: time_limit", float
+        runs=RUNS.parse(doc.get("runs", DEFAULT_RUNS), f"{where} runs", BenchFileError),
+        time_limit=TIME_LIMIT.parse(
+            doc.get("time_limit", DEFAULT_TIME_LIMIT), f"{where} time_limit", BenchFileError
         ),
-        length_unit=str(doc.get("length_unit", "")),
-        length_scale=_positive(doc.get("length_scale", 1.0), f"{path}: length_scale", float),
+        length_unit=text(str(doc.get("length_unit", "")), f"{where} length_unit", BenchFileError),
+        length_scale=positive(
+            doc.get("length_scale", 1.0), f"{where} length_scale", BenchFileError
+        ),
     )
 
 
@@ -191,13 +157,14 @@ def load_problem(path: str | Path, sample: int | None = None, check: bool = True
     """Read a problem file (``.toml``) or a Moving AI ``.scen`` (``sample`` picks that many
     scenarios spread over its buckets). With ``check``, the map is loaded and every case's
     start and goal must be free cells on it. Errors are one line naming the file."""
+    from teastar_ompl.bench.run_settings import SAMPLE
+
     path = Path(path)
-    if sample is not None and sample < 1:
-        raise ScenarioError(f"--sample must be at least 1, got {sample}")
+    sample = SAMPLE.parse(sample, "--sample")
     if path.suffix.lower() == ".scen":
         return _scen_problem(path, sample)
     if path.suffix.lower() != ".toml":
-        raise ScenarioError(f"{path}: a problem is a .toml problem file or a Moving AI .scen")
+        raise BenchFileError(f"{path}: a problem is a .toml problem file or a Moving AI .scen")
     problem = _toml_problem(path)
     if check:
         check_cases(problem, problem.load_map())
@@ -205,13 +172,14 @@ def load_problem(path: str | Path, sample: int | None = None, check: bool = True
 
 
 def check_cases(problem: Problem, grid_map: GridMap) -> None:
-    """ScenarioError naming the file and case whose start or goal is off the map or blocked."""
+    """BenchFileError naming the file and case whose start or goal is off the map or
+    blocked."""
     for case in problem.cases:
         for what, xy in (("start", case.start), ("goal", case.goal)):
             try:
                 query_cell(grid_map, xy, what)
             except QueryError as exc:
-                raise ScenarioError(f"{problem.source}: case {case.name!r}: {exc}") from None
+                raise BenchFileError(f"{problem.source}: case {case.name!r}: {exc}") from None
 
 
-__all__ = ["Case", "Problem", "check_cases", "load_problem", "read_toml"]
+__all__ = ["Case", "Problem", "check_cases", "load_problem"]

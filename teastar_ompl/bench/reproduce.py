@@ -18,21 +18,22 @@ from pathlib import Path
 from typing import Any
 
 from teastar_ompl.bench.problems import Problem, load_problem
-from teastar_ompl.files import write_atomically
-from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.bench.tables import markdown_table
+from teastar_ompl.files import write_text_atomically
+from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.planning import MapPlan, plan
 from teastar_ompl.search import warm_up
 
-#: The planners of the table: label -> (kernel planner, kernel settings). The paper's A*
-#: computes the heuristic of every node first; its TEA* computes it "just before the collision
-#: phase", i.e. for the A* part from S. The modern pair computes each heuristic lazily.
-PLANNERS: dict[str, tuple[str, dict[str, Any]]] = {
+#: The table's columns: label -> (kernel, kernel settings). The paper's A* computes the
+#: heuristic of every node first; its TEA* computes it "just before the collision phase",
+#: i.e. for the A* part from S. The modern pair computes each heuristic lazily.
+TABLE_PLANNERS: dict[str, tuple[str, dict[str, Any]]] = {
     "teastar": ("teastar", {"precompute_heuristic": True}),
     "astar": ("astar", {"precompute_heuristic": True}),
     "modern_teastar": ("teastar", {}),
     "modern_astar": ("astar", {}),
 }
-#: The paper's claims, as (text, check on our rows).
+#: The paper's claims: its best time saving, worst length increase and mean time saving (%).
 CLAIM_MAX_DECREASE = 94.6
 CLAIM_MAX_INCREASE = 3.89
 CLAIM_MEAN_DECREASE = 65.0
@@ -59,10 +60,10 @@ def measure(problem: Problem, grid_map: GridMap, runs: int) -> list[CaseResult]:
     warm_up()
     results = []
     for case in problem.cases:
-        times: dict[str, list[float]] = {label: [] for label in PLANNERS}
+        times: dict[str, list[float]] = {label: [] for label in TABLE_PLANNERS}
         plans: dict[str, MapPlan] = {}
         for _ in range(runs):
-            for label, (planner, settings) in PLANNERS.items():
+            for label, (planner, settings) in TABLE_PLANNERS.items():
                 p = plan(grid_map, case.start, case.goal, planner, **settings)
                 times[label].append(p.time_s)
                 plans[label] = p
@@ -75,7 +76,7 @@ def measure(problem: Problem, grid_map: GridMap, runs: int) -> list[CaseResult]:
             CaseResult(
                 case=case.name,
                 times={label: statistics.median(t) for label, t in times.items()},
-                lengths={label: p.length * problem.length_scale for label, p in plans.items()},
+                lengths={label: p.grid_length * problem.length_scale for label, p in plans.items()},
                 plans=plans,
                 paper=paper,
             )
@@ -170,11 +171,8 @@ def _table(rows: Sequence[dict[str, Any]], prefix: str) -> list[str]:
         "time_decrease_pct",
         "length_increase_pct",
     ]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for row in rows:
-        cells = [row["case"]] + [_fmt(k, row.get(prefix + k, "")) for k in keys]
-        lines.append("| " + " | ".join(cells) + " |")
-    return lines
+    cells = [[row["case"]] + [_fmt(k, row.get(prefix + k, "")) for k in keys] for row in rows]
+    return markdown_table(head, cells)
 
 
 def table_markdown(rows: Sequence[dict[str, Any]], problem: Problem, runs: int) -> str:
@@ -253,7 +251,7 @@ def reproduce(problem_path: str | Path, out: str | Path, runs: int = 20) -> tupl
     rows = table_rows(results)
     out = Path(out)
     markdown = table_markdown(rows, problem, runs)
-    write_atomically(out / "table2.csv", lambda tmp: tmp.write_text(write_csv(rows)))
-    write_atomically(out / "table2.md", lambda tmp: tmp.write_text(markdown))
+    write_text_atomically(out / "table2.csv", write_csv(rows))
+    write_text_atomically(out / "table2.md", markdown)
     draw_figures(grid_map, results, problem, out / "figures")
     return markdown, out

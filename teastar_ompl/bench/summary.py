@@ -18,8 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from teastar_ompl.bench.database import RunRow, read_runs
+from teastar_ompl.bench.tables import markdown_table
 from teastar_ompl.errors import TeastarError
-from teastar_ompl.files import write_atomically
+from teastar_ompl.files import write_text_atomically
 
 DEFAULT_BASELINE = "GridAstar"
 COLUMNS = (
@@ -129,9 +130,8 @@ def _markdown(
         f"solved runs; changes of medians against {baseline} (negative = less).",
         "",
         *notes,
-        "| " + " | ".join(head) + " |",
-        "|" + "---|" * len(head),
     ]
+    cells = []
     for r in rows:
         solved = f"{r['solved']}/{r['runs']}" + (
             f" ({r['crashed']} crashed)" if r["crashed"] else ""
@@ -142,19 +142,20 @@ def _markdown(
         iqr_l = (
             f"{_num(r['length_q1'])} - {_num(r['length_q3'])}" if r["length_q1"] is not None else ""
         )
-        cells = [
-            r["case"],
-            r["planner"],
-            solved,
-            _num(r["time_median_s"]),
-            iqr_t,
-            _num(r["length_median"], 6),
-            iqr_l,
-            _pct(r["time_change_pct"]),
-            _pct(r["length_change_pct"]),
-        ]
-        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-    return "\n".join(lines) + "\n"
+        cells.append(
+            [
+                r["case"],
+                r["planner"],
+                solved,
+                _num(r["time_median_s"]),
+                iqr_t,
+                _num(r["length_median"], 6),
+                iqr_l,
+                _pct(r["time_change_pct"]),
+                _pct(r["length_change_pct"]),
+            ]
+        )
+    return "\n".join([*lines, *markdown_table(head, cells)]) + "\n"
 
 
 def write_summary(
@@ -177,8 +178,8 @@ def write_summary(
         notes = [f"The baseline {baseline} is not among the planners: no changes given.", ""]
     text_csv = _csv(rows)
     text_md = _markdown(rows, baseline, title, length_unit, notes)
-    csv_path = write_atomically(out / "summary.csv", lambda tmp: tmp.write_text(text_csv))
-    md_path = write_atomically(out / "summary.md", lambda tmp: tmp.write_text(text_md))
+    csv_path = write_text_atomically(out / "summary.csv", text_csv)
+    md_path = write_text_atomically(out / "summary.md", text_md)
     return csv_path, md_path, rows
 
 

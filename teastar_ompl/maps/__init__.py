@@ -1,7 +1,15 @@
-"""Maps: occupancy grids in a world frame, their loaders, and Moving AI scenarios."""
+"""Maps: occupancy grids in a world frame, their files, and Moving AI scenarios.
 
-from teastar_ompl.maps.grid import GridMap
-from teastar_ompl.maps.loaders import load_map, rasterize_polygons
-from teastar_ompl.maps.scenarios import Scenario, read_scenarios
+Names load their module on first use (``teastar_ompl.maps.options`` alone stays light).
+"""
 
-__all__ = ["GridMap", "Scenario", "load_map", "rasterize_polygons", "read_scenarios"]
+from teastar_ompl._lazy import lazy_exports
+
+_EXPORTS = {
+    "GridMap": "grid_map",
+    "load_map": "grid_map",
+    "Scenario": "scenarios",
+    "read_scenarios": "scenarios",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -1,17 +1,21 @@
-"""Map loaders: images, ROS map_server YAML, Moving AI ``.map``, and polygon files.
+"""Map files read into cell layers: images, ROS map_server YAML, Moving AI ``.map``, polygons.
 
-Use :func:`load_map` (or ``GridMap.load``); it picks the loader by the file's extension
-(case-insensitive). Every failure is a one-line :class:`~teastar_ompl.errors.MapError` that
-starts with the file's path.
+`read_layers` picks the reader by the file's extension (case-insensitive), and reads any other
+file OpenCV can decode as an image; `GridMap.load` builds the map and applies the options
+every kind takes (``unknown``, ``cell_size``, ``robot_radius``). Every failure is a one-line
+:class:`~teastar_ompl.errors.MapError` that starts with the file's path. These readers know
+nothing of `GridMap` (which calls them), so the two make no import circle.
 
-Every kind takes ``cell_size`` (world units): coarsen to planning cells of that size, a cell
-being blocked if any of its pixels is. Options by kind:
+Options by kind:
 
-* images (``.png .pgm .jpg .jpeg .bmp .tif .tiff``): ``threshold=127`` (a number, or
-  ``"otsu"``), ``negate=False``, ``resolution=1.0``, ``origin=(0, 0)``. Dark is obstacle:
-  a pixel is occupied when its gray value is ``<= threshold`` (OpenCV's ``THRESH_BINARY``
-  rule, so an Otsu threshold is applied the same way); ``negate=True`` makes light the obstacle.
-* ROS map_server ``.yaml``/``.yml``: no options; see :func:`_load_yaml`.
+* images (PNG, PGM/PPM/PNM/PBM, JPEG, BMP, TIFF, WebP, ... whatever OpenCV reads, by content
+  when the extension is unusual): ``threshold=127`` (a number, or ``"otsu"``),
+  ``negate=False``, ``resolution=1.0``, ``origin=(0, 0)``. Dark is obstacle: a pixel is
+  occupied when its gray value is ``<= threshold`` (OpenCV's ``THRESH_BINARY`` rule, so an
+  Otsu threshold is applied the same way); ``negate=True`` makes light the obstacle. OMPL's
+  demo mazes (``ppm``, black walls) load as they are.
+* ROS map_server ``.yaml``/``.yml``: no options; see :func:`_read_yaml` (unknown space,
+  origin yaw).
 * Moving AI ``.map``: ``resolution=1.0``, ``origin=(0, 0)``.
 * polygons ``.wkt``, ``.geojson``, ``.json``: ``bounds=(xmin, ymin, xmax, ymax)`` and
   ``resolution`` (required, unless a GeoJSON object carries top-level ``"bounds"`` and
@@ -25,26 +29,107 @@ import math
 import os
 from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import cv2
 import numpy as np
-import shapely
-import shapely.errors
-import shapely.geometry
 import yaml
 
-from teastar_ompl.errors import MapError
-from teastar_ompl.maps.grid import GridMap
-from teastar_ompl.maps.transforms import coarsen
+from teastar_ompl import bundled
+from teastar_ompl.errors import MapError, TeastarError
+from teastar_ompl.values import point, positive, probability, real
 
-IMAGE_EXTENSIONS = (".png", ".pgm", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
+#: Extensions OpenCV's image readers use (others are read as images too, by content).
+IMAGE_EXTENSIONS = (
+    ".png", ".pgm", ".ppm", ".pnm", ".pbm", ".pam", ".pfm", ".jpg", ".jpeg", ".jpe", ".jp2",
+    ".bmp", ".dib", ".tif", ".tiff", ".webp", ".avif", ".exr", ".hdr", ".pic", ".sr", ".ras",
+)  # fmt: skip
 YAML_EXTENSIONS = (".yaml", ".yml")
 POLYGON_EXTENSIONS = (".wkt", ".geojson", ".json")
+MOVINGAI_EXTENSION = ".map"
 
 _IMAGE_OPTIONS = {"threshold", "negate", "resolution", "origin"}
 _MOVINGAI_OPTIONS = {"resolution", "origin"}
 _POLYGON_OPTIONS = {"bounds", "resolution"}
+#: Bytes a cell costs from loading to searching: the loaded layers and the search grid's
+#: arrays and workspace (see `teastar_ompl.search.search_grid`).
+BYTES_PER_CELL = 36
+#: The search kernels' limit on a grid, with its one-cell border (int32 indices).
+MAX_PADDED_CELLS = 2**31 - 1
+
+
+class MapLayers(NamedTuple):
+    """A map file's contents: obstacle cells, unknown cells (None: the file has no unknown
+    space), the frame (resolution, lower-left origin, yaw in radians), and the planning cell
+    size the file asks for (None: its own cells)."""
+
+    occupied: np.ndarray
+    unknown: np.ndarray | None = None
+    resolution: float = 1.0
+    origin: tuple[float, float] = (0.0, 0.0)
+    yaw: float = 0.0
+    cell_size: float | None = None
+
+
+def resolve_map_path(path: str | os.PathLike[str]) -> Path:
+    """``path`` as given when it exists or names a folder; else the bundled map of that name
+    (``paper-arena`` is ``maps/paper-arena.yaml``)."""
+    return bundled.resolve(path, "maps", suffix=".yaml")
+
+
+def check_grid_size(width: int, height: int, what: str = "the map") -> None:
+    """MapError (one line naming the size) for a grid the search kernels cannot index or this
+    machine's available memory cannot hold, before anything that size is allocated."""
+    cells = width * height
+    padded = (width + 2) * (height + 2)
+    if padded > MAX_PADDED_CELLS:
+        raise MapError(
+            f"{what} is {width:,} x {height:,} cells, too large to search "
+            f"(at most 2^31 - 1 cells with a one-cell border)"
+        )
+    available = _available_memory()
+    if available is not None and cells * BYTES_PER_CELL > available:
+        raise MapError(
+            f"{what} is {width:,} x {height:,} cells and needs about "
+            f"{_size(cells * BYTES_PER_CELL)} to plan on; this machine has {_size(available)} free"
+        )
+
+
+def _available_memory() -> int | None:
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def _size(nbytes: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if nbytes < 1000 or unit == "TB":
+            return f"{nbytes:.3g} {unit}"
+        nbytes /= 1000
+    raise AssertionError  # pragma: no cover
+
+
+def read_layers(path: str | os.PathLike[str], **options: Any) -> MapLayers:
+    """Read the map file at ``path``; see the module docstring for the kinds and options.
+
+    Raises:
+        MapError: one line naming the file and the problem.
+    """
+    path = Path(path)
+    try:
+        return _dispatch(path, options)
+    except TeastarError as exc:
+        raise MapError(_one_line(f"{path}: {exc}")) from None
+    except RecursionError:
+        raise MapError(f"{path}: nested too deeply to read") from None
+    except MemoryError:
+        raise MapError(f"{path}: too large for the memory available") from None
+
 
 # Moving AI terrain: '.' ground, 'G' ground, 'S' swamp are passable; '@'/'O' out of bounds,
 # 'T' trees, 'W' water are blocked.
@@ -52,39 +137,22 @@ _MOVINGAI_PASSABLE = b".GS"
 _MOVINGAI_BLOCKED = b"@OTW"
 
 
-def load_map(path: str | os.PathLike[str], **options: Any) -> GridMap:
-    """Read the map at ``path``, choosing the loader by extension; see the module docstring.
-
-    Raises:
-        MapError: one line naming the file and the problem.
-    """
-    path = Path(path)
-    cell_size = options.pop("cell_size", None)
-    try:
-        grid = _dispatch(path, options)
-        # A planning cell of several pixels (any blocked pixel blocks the cell).
-        return grid if cell_size is None else coarsen(grid, _positive(cell_size, "cell_size"))
-    except MapError as exc:
-        raise MapError(_one_line(f"{path}: {exc}")) from None
-
-
-def rasterize_polygons(
-    geoms: Iterable[Any],
-    bounds: tuple[float, float, float, float],
-    resolution: float,
-    name: str = "",
-) -> GridMap:
-    """A grid over ``bounds = (xmin, ymin, xmax, ymax)`` with cells of ``resolution`` world
-    units, where a cell is occupied when its centre lies inside or on (to within 1e-9 of a
-    cell) one of ``geoms``.
+def polygon_cells(
+    geoms: Iterable[Any], bounds: tuple[float, float, float, float], resolution: float
+) -> MapLayers:
+    """Cells over ``bounds = (xmin, ymin, xmax, ymax)`` of ``resolution`` world units, a cell
+    occupied when its centre lies inside or on (to within 1e-9 of a cell) one of ``geoms``.
 
     ``geoms`` are shapely Polygons or MultiPolygons (GeometryCollections of them are
     unpacked); the bounds' width and height must be whole multiples of ``resolution``.
     """
-    res = _positive(resolution, "resolution")
+    import shapely
+
+    res = positive(resolution, "resolution", MapError)
     xmin, ymin, xmax, ymax = _bounds(bounds)
     width = _whole_cells(xmax - xmin, res, "bounds width")
     height = _whole_cells(ymax - ymin, res, "bounds height")
+    check_grid_size(width, height, "the polygons' grid")
     occupied = np.zeros((height, width), dtype=bool)
     for geom in _polygons(geoms):
         if geom.is_empty:
@@ -108,26 +176,24 @@ def rasterize_polygons(
         inside = shapely.intersects_xy(geom, xs[None, :], ys[:, None])
         rows = height - 1 - ups
         occupied[rows[:, None], cols[None, :]] |= inside
-    return GridMap(occupied, res, (xmin, ymin), name)
+    return MapLayers(occupied, None, res, (xmin, ymin))
 
 
 # -- dispatch and file access -------------------------------------------------------------------
-def _dispatch(path: Path, options: dict[str, Any]) -> GridMap:
+def _dispatch(path: Path, options: dict[str, Any]) -> MapLayers:
     ext = path.suffix.lower()
-    if ext in IMAGE_EXTENSIONS:
-        _check_options(options, _IMAGE_OPTIONS, "image")
-        return _load_image(path, **options)
     if ext in YAML_EXTENSIONS:
         _check_options(options, set(), "ROS map_server YAML")
-        return _load_yaml(path)
-    if ext == ".map":
+        return _read_yaml(path)
+    if ext == MOVINGAI_EXTENSION:
         _check_options(options, _MOVINGAI_OPTIONS, "Moving AI .map")
-        return _load_movingai(path, **options)
+        return _read_movingai(path, **options)
     if ext in POLYGON_EXTENSIONS:
         _check_options(options, _POLYGON_OPTIONS, "polygon")
-        return _load_polygons(path, **options)
-    known = " ".join((*IMAGE_EXTENSIONS, *YAML_EXTENSIONS, ".map", *POLYGON_EXTENSIONS))
-    raise MapError(f"unknown map extension {path.suffix or '(none)'!r}; expected one of {known}")
+        return _read_polygons(path, **options)
+    # Anything else is an image if OpenCV can decode it, whatever its extension says.
+    _check_options(options, _IMAGE_OPTIONS, "image")
+    return _read_image(path, **options)
 
 
 def _check_options(options: dict[str, Any], allowed: set[str], kind: str) -> None:
@@ -155,28 +221,30 @@ def _one_line(message: str) -> str:
 
 
 # -- images -------------------------------------------------------------------------------------
-def _load_image(
+def _read_image(
     path: Path,
     threshold: float | str = 127,
     negate: bool = False,
     resolution: float = 1.0,
     origin: tuple[float, float] = (0.0, 0.0),
-) -> GridMap:
+) -> MapLayers:
     otsu = isinstance(threshold, str) and threshold.lower() == "otsu"
-    level = 0.0 if otsu else _number(threshold, "threshold (a number or 'otsu')")
-    res, corner = _positive(resolution, "resolution"), _origin(origin)
+    level = 0.0 if otsu else real(threshold, "threshold (a number or 'otsu')", error=MapError)
+    res = positive(resolution, "resolution", MapError)
+    corner = point(origin, "origin", MapError)
     gray = _read_gray(path)
     if otsu:
         level, _ = cv2.threshold(gray, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
     occupied = gray <= level
     if negate:
         occupied = ~occupied
-    return GridMap(occupied, res, corner, path.stem)
+    return MapLayers(occupied, None, res, corner)
 
 
 def _read_gray(path: Path) -> np.ndarray:
-    """The image at ``path`` as 8-bit gray; 16-bit is scaled down, colour is converted with
-    OpenCV's luminance weights, and transparency is composited over white (free space)."""
+    """The image at ``path`` as 8-bit gray; 16-bit is scaled down, floating point (EXR, PFM,
+    HDR) read as 0..1, colour converted with OpenCV's luminance weights, and transparency
+    composited over white (free space)."""
     data = _read_bytes(path)
     if not data:
         raise MapError("empty file, not an image")
@@ -187,11 +255,19 @@ def _read_gray(path: Path) -> np.ndarray:
     except cv2.error:
         img = None
     if img is None:
-        raise MapError("not an image OpenCV can read")
+        if path.suffix.lower() in IMAGE_EXTENSIONS:
+            raise MapError("not an image OpenCV can read")
+        known = " ".join((*YAML_EXTENSIONS, MOVINGAI_EXTENSION, *POLYGON_EXTENSIONS))
+        raise MapError(
+            f"unknown map extension {path.suffix or '(none)'!r} and not an image OpenCV can "
+            f"read; maps are images or {known} files"
+        )
     if img.size == 0:
         raise MapError("empty image (0 pixels)")
     if img.dtype == np.uint16:
         img = np.round(img / 257.0).astype(np.uint8)  # 65535 -> 255
+    elif img.dtype in (np.float32, np.float64):
+        img = np.round(np.clip(np.nan_to_num(img), 0.0, 1.0) * 255.0).astype(np.uint8)
     elif img.dtype != np.uint8:
         raise MapError(f"unsupported pixel type {img.dtype} (need 8- or 16-bit integers)")
     if img.ndim == 3 and img.shape[2] == 1:
@@ -209,17 +285,31 @@ def _read_gray(path: Path) -> np.ndarray:
 
 
 # -- ROS map_server YAML ------------------------------------------------------------------------
-def _load_yaml(path: Path) -> GridMap:
-    """A ROS map_server map. ``image``, ``resolution`` and ``origin`` are required; an optional
-    ``cell_size`` key (ours, not map_server's) coarsens the map to cells of that size;
-    ``free_thresh`` (0.196), ``occupied_thresh`` (0.65), ``negate`` (0) and ``mode``
-    (``trinary``; ``scale`` is read the same; ``raw`` is refused) default as shown.
+def _unquoted(value: Any) -> Any:
+    """A YAML value as a number also when quoted (map_server parses ``"0.05"`` as 0.05)."""
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            pass
+    return value
 
-    Each pixel's occupancy probability is ``p = (255 - v) / 255`` (``v / 255`` when negated);
-    map_server calls a pixel free when ``p < free_thresh``, occupied when
-    ``p > occupied_thresh`` and unknown otherwise. A binary grid must decide the unknown
-    pixels, and we make them occupied (a robot should not plan through unmapped space), so a
-    cell is free exactly when ``p < free_thresh``.
+
+def _yaml_number(doc: dict[str, Any], key: str, default: Any = None) -> Any:
+    return _unquoted(doc.get(key, default))
+
+
+def _read_yaml(path: Path) -> MapLayers:
+    """A ROS map_server map. ``image``, ``resolution`` and ``origin`` (``[x, y, yaw]``) are
+    required; an optional ``cell_size`` key (ours, not map_server's) coarsens the map to cells
+    of that size; ``free_thresh`` (0.196), ``occupied_thresh`` (0.65), ``negate`` (0) and
+    ``mode`` (``trinary``; ``scale`` is read the same; ``raw`` is refused) default as shown.
+
+    map_server's trinary rule: each pixel's occupancy probability is ``p = (255 - v) / 255``
+    (``v / 255`` when negated); the pixel is occupied when ``p > occupied_thresh``, free when
+    ``p < free_thresh``, unknown otherwise. The unknown cells are a layer of their own;
+    `GridMap.load` makes them obstacles (the default, ``unknown="occupied"``: a robot should
+    not plan through unmapped space) or free (``unknown="free"``, ROS's ``allow_unknown``).
     """
     try:
         doc = yaml.safe_load(_read_bytes(path).decode("utf-8"))
@@ -232,20 +322,18 @@ def _load_yaml(path: Path) -> GridMap:
             raise MapError(f"missing required key {key!r}")
     if not isinstance(doc["image"], str) or not doc["image"].strip():
         raise MapError(f"'image' must be a file name, got {doc['image']!r}")
-    resolution = _positive(doc["resolution"], "resolution")
+    resolution = positive(_yaml_number(doc, "resolution"), "resolution", MapError)
     origin = doc["origin"]
     if not isinstance(origin, list | tuple) or len(origin) not in (2, 3):
         raise MapError(f"'origin' must be [x, y, yaw], got {origin!r}")
-    x0, y0, *yaw = (_number(v, "origin") for v in origin)
-    if yaw and yaw[0] != 0.0:
-        raise MapError(f"origin yaw {yaw[0]} is not supported (rotated maps); use yaw 0")
-    free = _probability(doc.get("free_thresh", 0.196), "free_thresh")
-    occ = _probability(doc.get("occupied_thresh", 0.65), "occupied_thresh")
+    x0, y0, *yaw = (real(_unquoted(v), "origin", error=MapError) for v in origin)
+    free = probability(_yaml_number(doc, "free_thresh", 0.196), "free_thresh", MapError)
+    occ = probability(_yaml_number(doc, "occupied_thresh", 0.65), "occupied_thresh", MapError)
     if free > occ:
         raise MapError(f"free_thresh {free} is above occupied_thresh {occ}")
-    negate = doc.get("negate", 0)
+    negate = _yaml_number(doc, "negate", 0)
     if negate not in (0, 1):  # also admits True/False
-        raise MapError(f"'negate' must be 0 or 1, got {negate!r}")
+        raise MapError(f"'negate' must be 0 or 1, got {doc.get('negate')!r}")
     mode = doc.get("mode", "trinary")
     if mode not in ("trinary", "scale"):
         raise MapError(f"map mode {mode!r} is not supported (use trinary or scale)")
@@ -259,17 +347,26 @@ def _load_yaml(path: Path) -> GridMap:
         raise MapError(f"image {image}: {exc}") from None
     value = gray.astype(np.float64)
     p = value / 255.0 if negate else (255.0 - value) / 255.0
-    grid = GridMap(~(p < free), resolution, (x0, y0), path.stem)
-    # ``cell_size`` is our extension: plan on cells of that many world units.
-    if doc.get("cell_size") is not None:
-        grid = coarsen(grid, _positive(doc["cell_size"], "cell_size"))
-    return grid
+    occupied = p > occ
+    unknown = ~occupied & ~(p < free)
+    # ``cell_size`` is our extension: the map's own planning cell size.
+    cell_size = doc.get("cell_size")
+    if cell_size is not None:
+        cell_size = positive(_yaml_number(doc, "cell_size"), "cell_size", MapError)
+    return MapLayers(
+        occupied,
+        unknown if unknown.any() else None,
+        resolution,
+        (x0, y0),
+        yaw[0] if yaw else 0.0,
+        cell_size,
+    )
 
 
 # -- Moving AI .map -----------------------------------------------------------------------------
-def _load_movingai(
+def _read_movingai(
     path: Path, resolution: float = 1.0, origin: tuple[float, float] = (0.0, 0.0)
-) -> GridMap:
+) -> MapLayers:
     """A Moving AI map: ``type octile``, ``height H``, ``width W``, ``map``, then H rows of W
     characters. Row y of the file (y counted down from the top) is GridMap row y."""
     # latin-1 maps every byte to one character, so stray bytes are reported, not fatal.
@@ -300,6 +397,7 @@ def _load_movingai(
         if key not in header:
             raise MapError(f"line {n}: header has no {key!r} line")
     height, width = int(header["height"]), int(header["width"])
+    check_grid_size(width, height, f"the map its header declares ({width} x {height})")
 
     rows = lines[n : n + height]
     extra = [i for i, line in enumerate(lines[n + height :], start=n + height + 1) if line.strip()]
@@ -317,11 +415,12 @@ def _load_movingai(
     if bad.any():
         r, c = (int(v) for v in np.argwhere(bad)[0])
         raise MapError(f"line {n + 1 + r}, column {c + 1}: unknown terrain {chr(cells[r, c])!r}")
-    return GridMap(blocked, _positive(resolution, "resolution"), _origin(origin), path.stem)
+    res = positive(resolution, "resolution", MapError)
+    return MapLayers(blocked, None, res, point(origin, "origin", MapError))
 
 
 # -- polygon files ------------------------------------------------------------------------------
-def _load_polygons(path: Path, bounds: Any = None, resolution: Any = None) -> GridMap:
+def _read_polygons(path: Path, bounds: Any = None, resolution: Any = None) -> MapLayers:
     try:
         text = _read_bytes(path).decode("utf-8")
     except UnicodeDecodeError:
@@ -342,11 +441,14 @@ def _load_polygons(path: Path, bounds: Any = None, resolution: Any = None) -> Gr
         raise MapError(
             "polygon maps need the bounds=(xmin, ymin, xmax, ymax) and resolution options"
         )
-    return rasterize_polygons(geoms, bounds, resolution, path.stem)
+    return polygon_cells(geoms, bounds, resolution)
 
 
 def _read_wkt(text: str) -> Iterator[Any]:
     """The polygons of a WKT file: one geometry per line, or one geometry over many lines."""
+    import shapely
+    import shapely.errors
+
     lines = [
         (n, raw.strip())
         for n, raw in enumerate(text.splitlines(), start=1)
@@ -370,6 +472,9 @@ def _read_wkt(text: str) -> Iterator[Any]:
 
 
 def _read_geojson(doc: Any, where: str) -> Iterator[Any]:
+    import shapely.errors
+    import shapely.geometry
+
     if not isinstance(doc, dict) or "type" not in doc:
         raise MapError(f"{where}: not a GeoJSON object with a 'type'")
     kind = doc["type"]
@@ -395,6 +500,8 @@ def _read_geojson(doc: Any, where: str) -> Iterator[Any]:
 
 def _polygons(geoms: Iterable[Any]) -> Iterator[Any]:
     """The Polygons and MultiPolygons in ``geoms``, unpacking GeometryCollections."""
+    import shapely  # polygon files only: it takes a tenth of a second to import
+
     for geom in geoms:
         if isinstance(geom, shapely.GeometryCollection):
             yield from _polygons(geom.geoms)
@@ -409,38 +516,10 @@ def _polygons(geoms: Iterable[Any]) -> Iterator[Any]:
 
 
 # -- value checks -------------------------------------------------------------------------------
-def _number(value: Any, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise MapError(f"{what} must be a number, got {value!r}")
-    if not math.isfinite(value):
-        raise MapError(f"{what} must be finite, got {value!r}")
-    return float(value)
-
-
-def _positive(value: Any, what: str) -> float:
-    number = _number(value, what)
-    if number <= 0:
-        raise MapError(f"{what} must be positive, got {value!r}")
-    return number
-
-
-def _probability(value: Any, what: str) -> float:
-    number = _number(value, what)
-    if not 0.0 <= number <= 1.0:
-        raise MapError(f"{what} must be between 0 and 1, got {value!r}")
-    return number
-
-
-def _origin(origin: Any) -> tuple[float, float]:
-    if not isinstance(origin, list | tuple | np.ndarray) or len(origin) != 2:
-        raise MapError(f"origin must be (x, y), got {origin!r}")
-    return (_number(origin[0], "origin"), _number(origin[1], "origin"))
-
-
 def _bounds(bounds: Any) -> tuple[float, float, float, float]:
     if not isinstance(bounds, list | tuple | np.ndarray) or len(bounds) != 4:
         raise MapError(f"bounds must be (xmin, ymin, xmax, ymax), got {bounds!r}")
-    xmin, ymin, xmax, ymax = (_number(v, "bounds") for v in bounds)
+    xmin, ymin, xmax, ymax = (real(v, "bounds", error=MapError) for v in bounds)
     if not (xmax > xmin and ymax > ymin):
         raise MapError(f"bounds must have xmax > xmin and ymax > ymin, got {tuple(bounds)!r}")
     return xmin, ymin, xmax, ymax

@@ -3,7 +3,7 @@
 Format (https://movingai.com/benchmarks/formats.html): a ``version 1`` line, then one row
 per scenario of nine tab-separated fields: bucket, map, map width, map height, start x,
 start y, goal x, goal y, optimal length. x is the column and y the row counted down from the
-top, which is the same (col, row) a :class:`~teastar_ompl.maps.grid.GridMap` uses.
+top, which is the same (col, row) a :class:`~teastar_ompl.maps.grid_map.GridMap` uses.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from teastar_ompl.errors import ScenarioError
-from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.maps.grid_map import GridMap
 
 
 @dataclass(frozen=True)

@@ -1,70 +1,33 @@
-"""Derived maps: coarser cells, obstacles inflated for a disc robot, and distance fields."""
+"""Cell arrays derived from cell arrays: coarser cells, obstacles grown for a disc robot,
+distance fields, rotations. Arrays only (H x W, row 0 at the top); `GridMap` wraps them in
+its world frame.
+"""
 
 from __future__ import annotations
-
-import math
-from numbers import Real
 
 import cv2
 import numpy as np
 
-from teastar_ompl.errors import MapError
-from teastar_ompl.maps.grid import GridMap
 
+def coarsen_cells(cells: np.ndarray, k: int) -> np.ndarray:
+    """Blocks of k x k cells merged: a coarse cell is set when any cell it covers is.
 
-def coarsen(grid: GridMap, cell_size: float) -> GridMap:
-    """A map with cells ``cell_size`` world units wide, each covering k x k cells of ``grid``
-    (``cell_size = k * grid.resolution``, k a whole number to within 1e-9 relative).
-
-    A coarse cell is blocked if any cell it covers is blocked. The lower-left origin stays
-    fixed, so when the height or width is not a multiple of k the last coarse row at the top
-    and column at the right reach past the map; the part beyond the map counts as free, and
-    the coarse map's extent grows by less than one coarse cell.
+    Blocks are aligned to the bottom-left corner: when the height or width is not a multiple
+    of k, the top coarse row and the right coarse column cover fewer cells (the rest lies
+    beyond the map). No array larger than the input is made, whatever k.
     """
-    if not (_is_number(cell_size) and cell_size > 0):
-        raise MapError(f"cell size must be a positive number, got {cell_size!r}")
-    ratio = cell_size / grid.resolution
-    k = round(ratio)
-    if k < 1 or abs(ratio - k) > 1e-9 * ratio:
-        raise MapError(
-            f"cell size {cell_size} is not a whole multiple of the resolution {grid.resolution}"
-        )
-    rows, cols = -(-grid.height // k), -(-grid.width // k)
-    padded = np.zeros((rows * k, cols * k), dtype=bool)
-    # Bottom-aligned: the map's last row is the padded array's last row.
-    padded[rows * k - grid.height :, : grid.width] = grid.occupied
-    blocked = padded.reshape(rows, k, cols, k).any(axis=(1, 3))
-    return GridMap(blocked, grid.resolution * k, grid.origin, grid.name)
+    height, width = cells.shape
+    rows, cols = -(-height // k), -(-width // k)
+    # Row starts counted from the bottom: the last coarse row ends at the map's last row.
+    row_starts = np.maximum(height - k * np.arange(rows, 0, -1), 0)
+    col_starts = np.arange(cols) * k
+    merged = np.logical_or.reduceat(cells, row_starts, axis=0)
+    return np.logical_or.reduceat(merged, col_starts, axis=1)
 
 
-def inflate(grid: GridMap, radius: float) -> GridMap:
-    """A map whose obstacles grow by ``radius`` world units: a cell is blocked when its
-    centre lies within ``radius`` (inclusive) of the centre of an obstacle cell.
-
-    Radii that are a whole number of cells, or the distance to any cell (such as
-    ``sqrt(2) * resolution``), are matched to within 1e-9 relative, so float rounding does
-    not decide whether a ring of cells is in or out.
-    """
-    if not (_is_number(radius) and radius >= 0):
-        raise MapError(f"inflation radius must be a non-negative number, got {radius!r}")
-    reach = (radius / grid.resolution) ** 2 * (1 + 1e-9)
-    blocked = grid.occupied | (_squared_cell_distance(grid.occupied) <= reach)
-    return GridMap(blocked, grid.resolution, grid.origin, grid.name)
-
-
-def distance_field(grid: GridMap) -> np.ndarray:
-    """H x W float64: the world distance from each cell centre to the nearest obstacle cell
-    centre; 0 on obstacles, ``+inf`` everywhere when the map has no obstacles. The map's
-    border is not an obstacle."""
-    return np.sqrt(_squared_cell_distance(grid.occupied)) * grid.resolution
-
-
-def _is_number(value: object) -> bool:
-    return isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _squared_cell_distance(occupied: np.ndarray) -> np.ndarray:
-    """Squared Euclidean distance, in cells, from each cell to the nearest occupied cell.
+def squared_centre_distance(occupied: np.ndarray) -> np.ndarray:
+    """Squared Euclidean distance, in cells, from each cell's centre to the nearest occupied
+    cell's centre (0 on occupied cells, ``inf`` everywhere when none is occupied).
 
     OpenCV's exact (``DIST_MASK_PRECISE``) transform returns float32 distances; the true
     squared distances are whole numbers, so rounding the squares recovers them exactly for
@@ -75,3 +38,34 @@ def _squared_cell_distance(occupied: np.ndarray) -> np.ndarray:
     free = (~occupied).astype(np.uint8)
     dist = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE).astype(np.float64)
     return np.rint(dist * dist)
+
+
+def within_centre_distance(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
+    """Cells whose centre lies within ``radius_cells`` (inclusive, to 1e-9 relative) of an
+    occupied cell's centre, occupied cells included."""
+    reach = radius_cells**2 * (1 + 1e-9)
+    return occupied | (squared_centre_distance(occupied) <= reach)
+
+
+def closer_than(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
+    """Cells any point of which lies closer than ``radius_cells`` to an occupied cell (cells
+    as unit squares), occupied cells included.
+
+    A disc robot of that radius, its centre anywhere in a cell left clear, touches no
+    occupied cell. The square-to-square distance between cells (dx, dy) apart is
+    ``hypot(max(|dx| - 1, 0), max(|dy| - 1, 0))``, which is the centre distance to the
+    occupied cells grown by one cell in each of the 8 directions, so one 3 x 3 dilation and
+    one exact distance transform give it. Distances of whole cells and of cell diagonals match
+    to 1e-9 relative (a robot exactly that far away touches nothing and stays clear).
+    """
+    if radius_cells <= 0 or not occupied.any():
+        return occupied.copy()
+    grown = cv2.dilate(occupied.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    return occupied | (squared_centre_distance(grown) < radius_cells**2 * (1 - 1e-9))
+
+
+def rotate_points(points: np.ndarray, yaw: float) -> np.ndarray:
+    """(n, 2) points rotated by ``yaw`` radians counter-clockwise about (0, 0)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    x, y = points[:, 0], points[:, 1]
+    return np.stack([c * x - s * y, s * x + c * y], axis=1)

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Any, ClassVar
 
-from teastar_ompl.planners.grid_planner import COMMON_SETTINGS, GridPlanner, Setting
+from teastar_ompl.planners.grid_planner import GridPlanner
 from teastar_ompl.search import AstarSearch, SearchGrid
 
 
@@ -20,9 +20,13 @@ class GridAstar(GridPlanner):
     """
 
     NAME: ClassVar[str] = "GridAstar"
-    SETTINGS: ClassVar[tuple[Setting, ...]] = COMMON_SETTINGS
+    KERNEL: ClassVar[str] = "astar"
 
     def _search(
-        self, grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int]
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        settings: dict[str, Any],
     ) -> AstarSearch:
-        return AstarSearch(grid, start, goal, **self.kernel_settings())
+        return AstarSearch(grid, start, goal, **settings)

@@ -1,7 +1,7 @@
 """Planner names -> factories, for ours and OMPL's bound geometric planners.
 
-``PLANNERS[name](si, **settings)`` builds a planner; `make_planner` does the same with
-one-line `TeastarError`s for an unknown planner or setting. Settings of our planners are their
+``PLANNER_FACTORIES[name](si, **settings)`` builds a planner; `make_planner` does the same with
+one-line `SettingError`s for an unknown planner or setting. Settings of our planners are their
 keyword arguments; a setting ``foo_bar`` of an OMPL planner calls its ``setFooBar`` (e.g.
 ``range`` -> ``setRange``, ``goal_bias`` -> ``setGoalBias``; camelCase ``goalBias`` works too).
 
@@ -17,7 +17,7 @@ from typing import Any
 import ompl.base as ob
 import ompl.geometric as og
 
-from teastar_ompl.errors import TeastarError
+from teastar_ompl.errors import SettingError
 from teastar_ompl.planners.grid_astar import GridAstar
 from teastar_ompl.planners.teastar import TEAstar
 
@@ -57,12 +57,12 @@ def _ompl_factory(name: str) -> PlannerFactory:
         for key, value in settings.items():
             setter = getattr(planner, _setter_name(key), None)
             if setter is None:
-                raise TeastarError(f"{name}: unknown setting {key!r} (no {_setter_name(key)})")
+                raise SettingError(f"{name}: unknown setting {key!r} (no {_setter_name(key)})")
             try:
                 setter(value)
-            except (TypeError, ValueError) as exc:
+            except (TypeError, ValueError, RuntimeError) as exc:  # OMPL's refusals too
                 first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-                raise TeastarError(f"{name}: bad setting {key}={value!r}: {first}") from None
+                raise SettingError(f"{name}: bad setting {key}={value!r}: {first}") from None
         return planner
 
     build.__name__ = f"make_{name}"
@@ -70,7 +70,7 @@ def _ompl_factory(name: str) -> PlannerFactory:
     return build
 
 
-PLANNERS: dict[str, PlannerFactory] = {
+PLANNER_FACTORIES: dict[str, PlannerFactory] = {
     "TEAstar": TEAstar,
     "GridAstar": GridAstar,
     **{name: _ompl_factory(name) for name in OMPL_PLANNERS if hasattr(og, name)},
@@ -81,10 +81,11 @@ def make_planner(name: str, si: ob.SpaceInformation, **settings: Any) -> ob.Plan
     """The planner called ``name`` on ``si``, with ``settings``.
 
     Raises:
-        TeastarError: one line, for an unknown planner or an unknown or bad setting.
+        SettingError: one line, for an unknown planner or an unknown or bad setting.
     """
-    factory = PLANNERS.get(name)
+    factory = PLANNER_FACTORIES.get(name)
     if factory is None:
         hint = f" ({EXCLUDED[name]})" if name in EXCLUDED else ""
-        raise TeastarError(f"unknown planner {name!r}{hint}; choose from {', '.join(PLANNERS)}")
+        choices = ", ".join(PLANNER_FACTORIES)
+        raise SettingError(f"unknown planner {name!r}{hint}; choose from {choices}")
     return factory(si, **settings)

@@ -1,67 +1,118 @@
-"""OMPL problem setup on a `GridMap`, and the grid behind any 2-D SpaceInformation.
+"""OMPL problem setup on a `GridMap`, and the plane behind any 2-D SpaceInformation.
 
-`make_setup` builds a `SimpleSetup` whose state space is the map's world frame; the map stays
+`make_setup` builds a `SimpleSetup` whose state space is the map's world frame, the plane
+(``RealVectorStateSpace(2)``) or a mobile robot's pose space (``SE2StateSpace``); the map stays
 reachable from the SpaceInformation through the `PixelValidityChecker` installed on it (the
 checker is a Python object the SpaceInformation keeps alive), so no side table is needed.
-For any other bounded 2-D `RealVectorStateSpace`, `discretise` samples the SpaceInformation's
+For any other bounded 2-D space of either kind, `discretise` samples the SpaceInformation's
 own validity checker at cell centres.
+
+`Plane` hides the difference between the two kinds: how a state's (x, y) is read and written.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import ompl.base as ob
 import ompl.geometric as og
 
-from teastar_ompl.errors import QueryError, TeastarError
-from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.errors import QueryError, SettingError, TeastarError
+from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.planners.validity import PixelMotionValidator, PixelValidityChecker
 
 #: Motion validators `make_setup` can install.
 MOTION_VALIDATORS = ("pixel", "discrete")
+#: State spaces `make_setup` can build.
+SPACES = ("rv2", "se2")
+
+
+@dataclass(frozen=True)
+class Plane:
+    """The (x, y) plane of a 2-D state space: ``se2`` says whether states are SE2 poses."""
+
+    se2: bool
+
+    @staticmethod
+    def of(space: ob.StateSpace) -> Plane:
+        """The plane of ``space``; TeastarError for a space that is neither 2-D kind."""
+        if isinstance(space, ob.SE2StateSpace):
+            return Plane(True)
+        if isinstance(space, ob.RealVectorStateSpace) and space.getDimension() == 2:
+            return Plane(False)
+        raise TeastarError(
+            f"grid planners need a 2-D RealVectorStateSpace or an SE2StateSpace, not "
+            f"{type(space).__name__} {space.getName()!r}"
+        )
+
+    def xy(self, state: ob.State) -> tuple[float, float]:
+        """A state's position."""
+        if self.se2:
+            return state.getX(), state.getY()
+        return state[0], state[1]
+
+    def yaw(self, state: ob.State) -> float:
+        """A state's heading (0 in the plane)."""
+        return state.getYaw() if self.se2 else 0.0
+
+    def set(self, state: ob.State, x: float, y: float, yaw: float = 0.0) -> None:
+        """Write a position (and, for SE2, a heading) into ``state``."""
+        if self.se2:
+            state.setXY(x, y)
+            state.setYaw(yaw)
+        else:
+            state[0] = x
+            state[1] = y
 
 
 def make_setup(
     grid_map: GridMap,
     *,
+    space: str = "rv2",
     motion_validator: str = "pixel",
     check_resolution: float | None = None,
 ) -> og.SimpleSetup:
     """A `SimpleSetup` for planning on ``grid_map`` in its world frame.
 
-    The state space is a `RealVectorStateSpace(2)` bounded by the map's extent, with the
-    `PixelValidityChecker` installed, and the `PixelMotionValidator` (``motion_validator=
-    "pixel"``) or OMPL's sampling `DiscreteMotionValidator` (``"discrete"``, for comparisons).
+    The state space is a ``RealVectorStateSpace(2)`` (``space="rv2"``) or an
+    ``SE2StateSpace`` (``"se2"``, a mobile robot's x, y and heading), its (x, y) bounded by
+    the map's extent, with the `PixelValidityChecker` on (x, y) installed, and the
+    `PixelMotionValidator` (``motion_validator="pixel"``) or OMPL's sampling
+    `DiscreteMotionValidator` (``"discrete"``, for comparisons).
 
     Args:
         grid_map: the map.
+        space: ``"rv2"`` or ``"se2"``.
         motion_validator: ``"pixel"`` or ``"discrete"``.
         check_resolution: for ``"discrete"``, the world distance between the states it checks
             along a motion; None keeps OMPL's default (1 % of the map's diagonal).
     """
+    if space not in SPACES:
+        raise SettingError(f"unknown state space {space!r}; choose from {', '.join(SPACES)}")
     if motion_validator not in MOTION_VALIDATORS:
-        raise TeastarError(
+        raise SettingError(
             f"unknown motion validator {motion_validator!r}; "
             f"choose from {', '.join(MOTION_VALIDATORS)}"
         )
-    space = ob.RealVectorStateSpace(2)
+    state_space = ob.SE2StateSpace() if space == "se2" else ob.RealVectorStateSpace(2)
     x0, y0, x1, y1 = grid_map.extent
     bounds = ob.RealVectorBounds(2)
     bounds.setLow(0, x0)
     bounds.setLow(1, y0)
     bounds.setHigh(0, x1)
     bounds.setHigh(1, y1)
-    space.setBounds(bounds)
-    ss = og.SimpleSetup(space)
+    state_space.setBounds(bounds)
+    ss = og.SimpleSetup(state_space)
     si = ss.getSpaceInformation()
     si.setStateValidityChecker(PixelValidityChecker(si, grid_map))
     if motion_validator == "pixel":
         si.setMotionValidator(PixelMotionValidator(si, grid_map))
     elif check_resolution is not None:
         if not (math.isfinite(check_resolution) and check_resolution > 0):
-            raise TeastarError(
+            raise SettingError(
                 f"check resolution must be a positive number, not {check_resolution}"
             )
         fraction = min(1.0, check_resolution / math.hypot(x1 - x0, y1 - y0))
@@ -70,24 +121,31 @@ def make_setup(
 
 
 def set_query(
-    ss: og.SimpleSetup, start_xy: tuple[float, float], goal_xy: tuple[float, float]
+    ss: og.SimpleSetup,
+    start: Sequence[float],
+    goal: Sequence[float],
 ) -> None:
-    """Set the start and goal of ``ss`` from world coordinates (a `GoalState` goal).
+    """Set the start and goal of ``ss`` from world coordinates (a `GoalState` goal):
+    ``(x, y)``, or ``(x, y, yaw)`` on an SE2 space (yaw 0 when left out).
 
     The points are not checked here: a start or goal off the map or on an obstacle is the
     planner's INVALID_START or INVALID_GOAL, as OMPL reports it.
     """
-    points = []
-    for name, xy in (("start", start_xy), ("goal", goal_xy)):
-        try:
-            x, y = (float(v) for v in xy)
-        except (TypeError, ValueError):
-            raise QueryError(f"{name} must be two numbers (x, y), got {xy!r}") from None
-        points.append((x, y))
+    plane = Plane.of(ss.getStateSpace())
     si = ss.getSpaceInformation()
-    start, goal = si.allocState(), si.allocState()
-    (start[0], start[1]), (goal[0], goal[1]) = points
-    ss.setStartAndGoalStates(start, goal)  # copies both states
+    states = []
+    for name, point in (("start", start), ("goal", goal)):
+        try:
+            values = [float(v) for v in point]
+        except (TypeError, ValueError):
+            values = []
+        if len(values) not in (2, 3) or (len(values) == 3 and not plane.se2):
+            shape = "two or three numbers (x, y[, yaw])" if plane.se2 else "two numbers (x, y)"
+            raise QueryError(f"{name} must be {shape}, got {point!r}")
+        state = si.allocState()
+        plane.set(state, *values)
+        states.append(state)
+    ss.setStartAndGoalStates(*states)  # copies both states
 
 
 def grid_map_of(si: ob.SpaceInformation) -> GridMap | None:
@@ -97,17 +155,13 @@ def grid_map_of(si: ob.SpaceInformation) -> GridMap | None:
 
 
 def space_bounds(si: ob.SpaceInformation) -> tuple[float, float, float, float]:
-    """``(xmin, ymin, xmax, ymax)`` of a bounded 2-D `RealVectorStateSpace`.
+    """``(xmin, ymin, xmax, ymax)`` of the (x, y) of a bounded 2-D space.
 
     Raises:
-        TeastarError: for any other state space.
+        TeastarError: for a space of another kind, or unbounded.
     """
     space = si.getStateSpace()
-    if not isinstance(space, ob.RealVectorStateSpace) or space.getDimension() != 2:
-        raise TeastarError(
-            f"grid planners need a 2-D RealVectorStateSpace, not {type(space).__name__} "
-            f"{space.getName()!r}"
-        )
+    Plane.of(space)
     bounds = space.getBounds()
     (x0, y0), (x1, y1) = bounds.low, bounds.high
     if not all(math.isfinite(v) for v in (x0, y0, x1, y1)) or not (x1 > x0 and y1 > y0):
@@ -118,30 +172,35 @@ def space_bounds(si: ob.SpaceInformation) -> tuple[float, float, float, float]:
 
 
 def default_resolution(si: ob.SpaceInformation) -> float:
-    """The cell size for discretising ``si``: the length of the longest motion segment its
-    validity checking resolution leaves unchecked (OMPL's default: 1 % of the diagonal)."""
+    """The cell size for discretising ``si``: its validity checking resolution (a fraction,
+    OMPL's default 1 %) of the diagonal of its (x, y) bounds."""
     x0, y0, x1, y1 = space_bounds(si)
     return si.getStateValidityCheckingResolution() * math.hypot(x1 - x0, y1 - y0)
 
 
 def discretise(si: ob.SpaceInformation, resolution: float) -> GridMap:
-    """A grid over the bounds of ``si`` with cells ``resolution`` wide; a cell is blocked when
-    the state at its centre is out of bounds or invalid by ``si``'s own validity checker.
+    """A grid over the (x, y) bounds of ``si`` with cells ``resolution`` wide; a cell is
+    blocked when the state at its centre (heading 0 on SE2) is out of bounds or invalid by
+    ``si``'s own validity checker.
 
     The grid's lower-left corner is the bounds' low corner; when the extent is not a whole
     number of cells, the last row and column reach past the bounds (their centres may be out
     of bounds, and then blocked).
     """
+    from teastar_ompl.maps.loaders import check_grid_size
+
     if not (math.isfinite(resolution) and resolution > 0):
-        raise TeastarError(f"resolution must be a positive number, got {resolution}")
+        raise SettingError(f"resolution must be a positive number, got {resolution}")
     x0, y0, x1, y1 = space_bounds(si)
+    plane = Plane.of(si.getStateSpace())
     width = max(1, math.ceil((x1 - x0) / resolution - 1e-9))
     height = max(1, math.ceil((y1 - y0) / resolution - 1e-9))
+    check_grid_size(width, height, f"the space discretised at resolution {resolution:g}")
     state = si.allocState()
     occupied = np.ones((height, width), dtype=bool)
     for row in range(height):
-        state[1] = y0 + resolution * (height - row - 0.5)
+        y = y0 + resolution * (height - row - 0.5)
         for col in range(width):
-            state[0] = x0 + resolution * (col + 0.5)
+            plane.set(state, x0 + resolution * (col + 0.5), y)
             occupied[row, col] = not (si.satisfiesBounds(state) and si.isValid(state))
     return GridMap(occupied, resolution, (x0, y0), name="discretised")

@@ -9,13 +9,15 @@ wall, which OMPL's sampling `DiscreteMotionValidator` does.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
 import numba
+import numpy as np
 import ompl.base as ob
 
-from teastar_ompl.maps.grid import GridMap
+from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.planning import search_grid
 from teastar_ompl.search.line_of_sight import segment_clear
 
@@ -32,11 +34,23 @@ def compiled_entry(dispatcher: Any, *args: Any) -> Callable[..., Any]:
         return dispatcher
 
 
+def _frame_of(si: ob.SpaceInformation, grid_map: GridMap) -> tuple[Any, ...]:
+    """What the checkers read a state's cell with, in one tuple (an attribute lookup costs
+    about as much as the rest of a check): whether states are SE2 poses, the map's rotation
+    (None without one), the origin and the map's size in world units."""
+    se2 = isinstance(si.getStateSpace(), ob.SE2StateSpace)
+    yaw = grid_map.yaw
+    rotation = (math.cos(yaw), math.sin(yaw)) if yaw else None
+    w, h = grid_map.size
+    return se2, rotation, grid_map.origin[0], grid_map.origin[1], w, h
+
+
 class PixelValidityChecker(ob.StateValidityChecker):
-    """Valid = inside the map's extent (edges included) and in a free cell.
+    """Valid = on the map (edges included) and in a free cell, by the state's (x, y).
 
     Args:
-        si: the SpaceInformation of a 2-D RealVectorStateSpace in the map's world frame.
+        si: the SpaceInformation of a 2-D RealVectorStateSpace or an SE2StateSpace in the
+            map's world frame.
         grid_map: the map.
 
     ``clearance`` is the distance to the nearest obstacle in world units, approximated from
@@ -48,9 +62,14 @@ class PixelValidityChecker(ob.StateValidityChecker):
         super().__init__(si)
         self.grid_map = grid_map
         x0, y0, x1, y1 = grid_map.extent
+        se2, rotation, ox, oy, w, h = _frame_of(si, grid_map)
         # isValid runs millions of times from C++: one tuple holds what it needs, and the
         # cells are a bytes object (indexing bytes is several times faster than numpy), its
         # rows bottom-up so that the row index is the count of cells up from the origin.
+        # On a rotated map, points are first turned into the map frame, whose extent is
+        # (0, 0, w, h).
+        if rotation is not None:
+            x0, y0, x1, y1 = 0.0, 0.0, w, h
         self._frame = (
             x0,
             y0,
@@ -60,25 +79,39 @@ class PixelValidityChecker(ob.StateValidityChecker):
             grid_map.width,
             grid_map.height,
             grid_map.occupied[::-1].tobytes(),
+            se2,
+            rotation,
+            ox,
+            oy,
         )
+        self._distance: np.ndarray | None = None  # the distance field, made on first use
 
     def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
         """The (col, row) holding world point (x, y), or None outside the map (or NaN);
         the same cell as `GridMap.world_to_cell`."""
-        x0, y0, x1, y1, res, w, h, _ = self._frame
-        if not (x0 <= x <= x1 and y0 <= y <= y1):
+        if not self.grid_map.contains_point(x, y):
             return None
-        # int() is floor here (never negative). The top and right edges belong to the last
-        # cell, as in GridMap.world_to_cell.
-        return min(int((x - x0) / res), w - 1), h - 1 - min(int((y - y0) / res), h - 1)
+        return self.grid_map.world_to_cell(x, y)
 
     def isValid(self, state: ob.State) -> bool:
-        """Whether ``state`` is inside the map and in a free cell."""
-        x0, y0, x1, y1, res, w, h, blocked = self._frame
-        x = state[0]
-        y = state[1]
+        """Whether ``state``'s (x, y) is on the map and in a free cell."""
+        x0, y0, x1, y1, res, w, h, blocked, se2, rotation, ox, oy = self._frame
+        if se2:
+            x = state.getX()
+            y = state.getY()
+        else:
+            x = state[0]
+            y = state[1]
+        if rotation is not None:
+            c, s = rotation
+            dx = x - ox
+            dy = y - oy
+            x = c * dx + s * dy
+            y = c * dy - s * dx
         if not (x0 <= x <= x1 and y0 <= y <= y1):
             return False
+        # int() is floor here (never negative). The top and right edges belong to the last
+        # cell, as in GridMap.world_to_cell.
         col = int((x - x0) / res)
         up = int((y - y0) / res)
         if col >= w:
@@ -95,22 +128,29 @@ class PixelValidityChecker(ob.StateValidityChecker):
         The map's border also bounds the clearance (beyond it states are invalid). 0 for an
         invalid state.
         """
-        x, y = state[0], state[1]
+        se2 = self._frame[8]
+        x, y = (state.getX(), state.getY()) if se2 else (state[0], state[1])
         cell = self.cell_of(x, y)
         if cell is None or self.grid_map.occupied[cell[1], cell[0]]:
             return 0.0
-        x0, y0, x1, y1, res, *_ = self._frame
-        to_obstacle = float(self.grid_map.distance_field()[cell[1], cell[0]]) - 0.5 * res
-        to_border = min(x - x0, x1 - x, y - y0, y1 - y)
+        if self._distance is None:
+            self._distance = self.grid_map.distance_field()
+        res = self.grid_map.resolution
+        to_obstacle = float(self._distance[cell[1], cell[0]]) - 0.5 * res
+        mx, my = self.grid_map.to_map_frame(x, y)
+        w, h = self.grid_map.size
+        to_border = min(mx, w - mx, my, h - my)
         return max(0.0, min(to_obstacle, to_border))
 
 
 class PixelMotionValidator(ob.MotionValidator):
     """A segment is valid when every cell it touches is free (the conservative supercover
-    rule, checked in one compiled call), and both ends lie inside the map.
+    rule, checked in one compiled call), and both ends lie on the map. On an SE2 space the
+    segment is the motion's (x, y) path, a straight line (OMPL interpolates x and y linearly).
 
     Args:
-        si: the SpaceInformation of a 2-D RealVectorStateSpace in the map's world frame.
+        si: the SpaceInformation of a 2-D RealVectorStateSpace or an SE2StateSpace in the
+            map's world frame.
         grid_map: the map.
 
     Only the two-argument ``checkMotion`` can be overridden from Python in the OMPL 2.0.1
@@ -126,6 +166,7 @@ class PixelMotionValidator(ob.MotionValidator):
         kernel = compiled_entry(
             segment_clear, grid.blocked, grid.stride, grid.width, grid.height, 0.0, 0.0, 0.0, 0.0
         )
+        se2, rotation, ox, oy, _, _ = _frame_of(si, grid_map)
         # checkMotion reads everything from one tuple: an attribute lookup costs about as much
         # as a short segment's walk.
         self._call = (
@@ -134,20 +175,29 @@ class PixelMotionValidator(ob.MotionValidator):
             grid.stride,
             grid.width,
             grid.height,
-            grid_map.origin[0],
-            grid_map.origin[1],
+            ox,
+            oy,
             grid_map.resolution,
             float(grid.height),
+            se2,
+            rotation,
         )
 
     def to_cells(self, x: float, y: float) -> tuple[float, float]:
         """World (x, y) in cell units of the kernel: x along columns, y down the rows."""
-        _, _, _, _, _, ox, oy, res, top = self._call
-        return (x - ox) / res, top - (y - oy) / res
+        mx, my = self.grid_map.to_map_frame(x, y)
+        res, top = self._call[7], self._call[8]
+        return mx / res, top - my / res
 
     def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:
         """Whether the straight segment from ``s1`` to ``s2`` touches only free cells."""
-        kernel, blocked, stride, w, h, ox, oy, res, top = self._call
+        kernel, blocked, stride, w, h, ox, oy, res, top, se2, rotation = self._call
+        if se2:
+            x1, y1, x2, y2 = s1.getX(), s1.getY(), s2.getX(), s2.getY()
+        else:
+            x1, y1, x2, y2 = s1[0], s1[1], s2[0], s2[1]
+        if rotation is not None:
+            return self.segment_clear(x1, y1, x2, y2)
         # Divide (not multiply by 1 / res): the same rounding as GridMap.world_to_cell, so
         # the walk starts in the state checker's cell. (One exception: a point exactly on a
         # horizontal cell edge is in the cell above for the checker and below for the walk;
@@ -157,10 +207,10 @@ class PixelMotionValidator(ob.MotionValidator):
             stride,
             w,
             h,
-            (s1[0] - ox) / res,
-            top - (s1[1] - oy) / res,
-            (s2[0] - ox) / res,
-            top - (s2[1] - oy) / res,
+            (x1 - ox) / res,
+            top - (y1 - oy) / res,
+            (x2 - ox) / res,
+            top - (y2 - oy) / res,
         )
 
     def segment_clear(self, x0: float, y0: float, x1: float, y1: float) -> bool:

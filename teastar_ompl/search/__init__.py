@@ -1,35 +1,48 @@
 """Search kernels on binary grids: A*, TEA* and supercover line of sight (no OMPL here).
 
 The hot loops are compiled with numba (cached on disk, so only the first run compiles); the
-Python layer validates input, keeps the workspace and shapes the results.
+Python layer validates input, keeps the workspace and shapes the results. Settings are
+declared in `teastar_ompl.search.settings`, which loads no numba: names here load their
+module on first use.
 """
 
-from teastar_ompl.search.astar_search import AstarSearch, astar
-from teastar_ompl.search.search_grid import SearchGrid
-from teastar_ompl.search.line_of_sight import line_cells, line_clear, point_segment_clear
-from teastar_ompl.search.result import SearchResult, SearchStatus, TeastarResult
-from teastar_ompl.search.teastar_search import DEFAULT_PROXIMITY, TeastarSearch, teastar
+import functools
 
-__all__ = [
-    "DEFAULT_PROXIMITY",
-    "AstarSearch",
-    "SearchGrid",
-    "SearchResult",
-    "SearchStatus",
-    "TeastarResult",
-    "TeastarSearch",
-    "astar",
-    "line_cells",
-    "line_clear",
-    "point_segment_clear",
-    "teastar",
-    "warm_up",
-]
+from teastar_ompl._lazy import lazy_exports
+
+_EXPORTS = {
+    "AstarSearch": "astar_search",
+    "astar": "astar_search",
+    "line_cells": "line_of_sight",
+    "line_clear": "line_of_sight",
+    "point_segment_clear": "line_of_sight",
+    "SearchResult": "result",
+    "SearchStatus": "result",
+    "TeastarResult": "result",
+    "SearchGrid": "search_grid",
+    "DEFAULT_PROXIMITY": "settings",
+    "KERNELS": "settings",
+    "TeastarSearch": "teastar_search",
+    "teastar": "teastar_search",
+}
+__all__ = sorted([*_EXPORTS, "warm_up"])
+__getattr__, _exported = lazy_exports(__name__, _EXPORTS)
 
 
+def __dir__() -> list[str]:
+    return sorted([*_exported(), "warm_up"])
+
+
+@functools.cache
 def warm_up() -> None:
-    """Load (or compile, the first time) every kernel, so later timings hold no compilation."""
+    """Load (or compile, the first time) every kernel once per process, so later timings hold
+    no compilation."""
     import numpy as np
+
+    from teastar_ompl.search.astar_search import astar
+    from teastar_ompl.search.line_of_sight import point_segment_clear
+    from teastar_ompl.search.search_grid import SearchGrid
+    from teastar_ompl.search.teastar_search import teastar
 
     grid = SearchGrid(np.array([[0, 0, 0], [0, 1, 0], [0, 0, 0]], dtype=bool))
     for connectivity in (4, 8):

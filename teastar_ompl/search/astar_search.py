@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from teastar_ompl.search.result import SearchResult, SearchStatus, not_found
 from teastar_ompl.search.search_grid import (
     CTL_EXPANSIONS,
     CTL_GOAL,
@@ -28,7 +29,12 @@ from teastar_ompl.search.search_grid import (
     DROW,
     SearchGrid,
 )
-from teastar_ompl.search.result import SearchResult, SearchStatus, not_found
+from teastar_ompl.search.settings import (
+    CONNECTIVITY,
+    PRECOMPUTE_HEURISTIC,
+    WEIGHT,
+    kernel_settings,
+)
 
 SQRT2 = math.sqrt(2.0)
 # The hot loops index with unsigned integers: numba then skips its negative-index wrap-around
@@ -246,23 +252,19 @@ def extract_path(state, stride, start, goal):
 _NO_TABLE = np.empty(0, dtype=np.float64)
 
 
-def check_connectivity(connectivity: int) -> bool:
-    """True for 8-connected, False for 4-connected; anything else is an error."""
-    if connectivity not in (4, 8):
-        raise ValueError(f"connectivity must be 4 or 8, got {connectivity}")
-    return connectivity == 8
-
-
 class AstarSearch:
     """A resumable A* search from ``start`` to ``goal`` (cells as (col, row)).
 
     Args:
         grid: the grid; its workspace serves one search at a time (starting another makes
             this one stale).
-        connectivity: 8 (octile moves, no corner cutting) or 4.
-        weight: heuristic weight (1 = optimal; above 1 = weighted A*, faster, longer paths).
-        precompute_heuristic: compute the heuristic of every free cell before searching, as the
-            paper's conventional A* does (same path, more time).
+        connectivity, weight, precompute_heuristic: see `teastar_ompl.search.settings`
+            (8 or 4 moves; heuristic weight >= 1; fill the heuristic of every free cell
+            first, as the paper's conventional A* does: same path, more time).
+
+    Raises:
+        QueryError: a start or goal outside the grid or blocked.
+        SettingError: a bad setting.
 
     Call `step` until it returns something other than RUNNING, then `result`.
     """
@@ -273,26 +275,32 @@ class AstarSearch:
         start: tuple[int, int],
         goal: tuple[int, int],
         *,
-        connectivity: int = 8,
-        weight: float = 1.0,
-        precompute_heuristic: bool = False,
+        connectivity: int = CONNECTIVITY.default,
+        weight: float = WEIGHT.default,
+        precompute_heuristic: bool = PRECOMPUTE_HEURISTIC.default,
     ) -> None:
         # The clock covers the checks too, as TEA*'s does for its A* part, so the two compare.
         t0 = time.perf_counter()
+        settings = kernel_settings(
+            "astar",
+            {
+                "connectivity": connectivity,
+                "weight": weight,
+                "precompute_heuristic": precompute_heuristic,
+            },
+        )
         grid.require_free("start", start)
         grid.require_free("goal", goal)
-        if not (math.isfinite(weight) and weight >= 1.0):
-            raise ValueError(f"heuristic weight must be a number >= 1, got {weight}")
         self.grid = grid
-        self.eight = check_connectivity(connectivity)
-        self.weight = float(weight)
+        self.eight = settings["connectivity"] == 8
+        self.weight = settings["weight"]
         self._start = grid.index(*start)
         self._goal = grid.index(*goal)
         self._ws = grid.workspace
         self._ws.next_stamp(self)
         ws = self._ws
         self._table = _NO_TABLE
-        if precompute_heuristic:
+        if settings["precompute_heuristic"]:
             self._table = np.zeros(grid.blocked.size, dtype=np.float64)
             fill_heuristic(
                 grid.blocked, grid.stride, self._goal, self.eight, self.weight, self._table

@@ -17,13 +17,17 @@ import numpy as np
 from numba import njit
 
 from teastar_ompl.search.astar_search import AstarSearch
-from teastar_ompl.search.search_grid import SearchGrid
 from teastar_ompl.search.line_of_sight import centres_clear, trace_centres
 from teastar_ompl.search.result import SearchStatus, TeastarResult
-
-#: Default proximity threshold in cells. The paper names the check but no number; ten cells
-#: (a tenth of its 100 x 100 arena) sends none of its six cases to plain A*.
-DEFAULT_PROXIMITY = 10.0
+from teastar_ompl.search.search_grid import SearchGrid
+from teastar_ompl.search.settings import (
+    CONNECTIVITY,
+    PRECOMPUTE_HEURISTIC,
+    PROXIMITY,
+    SEARCH,
+    WEIGHT,
+    kernel_settings,
+)
 
 
 @njit(cache=True, nogil=True)
@@ -47,10 +51,15 @@ class TeastarSearch:
     Args:
         grid: the grid (its workspace serves one search at a time).
         proximity: below this start-goal distance (cells), plan with plain A*.
+        search: the search from S: ``"astar"`` (the paper's).
         connectivity, weight, precompute_heuristic: settings of the A* parts (`AstarSearch`).
 
     The projection and collision phases run in the constructor (they are one line walk);
     `step` drives the A* part in slices, as `AstarSearch.step` does.
+
+    Raises:
+        QueryError: a start or goal outside the grid or blocked.
+        SettingError: a bad setting.
     """
 
     def __init__(
@@ -59,13 +68,24 @@ class TeastarSearch:
         start: tuple[int, int],
         goal: tuple[int, int],
         *,
-        proximity: float = DEFAULT_PROXIMITY,
-        connectivity: int = 8,
-        weight: float = 1.0,
-        precompute_heuristic: bool = False,
+        proximity: float = PROXIMITY.default,
+        search: str = SEARCH.default,
+        connectivity: int = CONNECTIVITY.default,
+        weight: float = WEIGHT.default,
+        precompute_heuristic: bool = PRECOMPUTE_HEURISTIC.default,
     ) -> None:
-        if not (proximity >= 0 and math.isfinite(proximity)):
-            raise ValueError(f"proximity threshold must be a number >= 0, got {proximity}")
+        checked = kernel_settings(
+            "teastar",
+            {
+                "proximity": proximity,
+                "search": search,
+                "connectivity": connectivity,
+                "weight": weight,
+                "precompute_heuristic": precompute_heuristic,
+            },
+        )
+        proximity = checked.pop("proximity")
+        checked.pop("search")
         start, goal = (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1]))
         grid.require_free("start", start)
         grid.require_free("goal", goal)
@@ -74,11 +94,7 @@ class TeastarSearch:
         self.switch: tuple[int, int] | None = None
         self.mode = "astar"
         self._astar: AstarSearch | None = None
-        settings = {
-            "connectivity": connectivity,
-            "weight": weight,
-            "precompute_heuristic": precompute_heuristic,
-        }
+        settings = checked
 
         t0 = time.perf_counter()
         near = math.dist(start, goal) < proximity

@@ -49,6 +49,17 @@ def format_setting(value: Any) -> str:
     return str(value)
 
 
+def format_extra(value: Any) -> str:
+    """A run's extra as OMPL's log holds it: floats to full precision (``repr``), the rest as
+    text. The planners record raw values; formatting waits until here, outside the timed
+    solve."""
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, bool):
+        return str(int(value))
+    return str(value)
+
+
 def record_extras(bench: ot.Benchmark, planners: Sequence[Any]) -> int:
     """Write our planners' settings and per-run extras into ``bench``'s recorded results.
 
@@ -92,7 +103,7 @@ def record_extras(bench: ot.Benchmark, planners: Sequence[Any]) -> int:
             )
         for run, extras in zip(runs, records, strict=True):
             for key, value in extras.items():
-                run[key] = value
+                run[key] = format_extra(value)
         entry.runs = runs
         annotated += len(runs)
     experiment.planners = recorded  # the experiment is the benchmark's own: this stores it

@@ -1,0 +1,253 @@
+"""One benchmark experiment: every planner of a set on one case, in an `ompl.tools.Benchmark`.
+
+An experiment is a `SimpleSetup` on the map with the case's query, a Benchmark named after the
+case, every planner under its label, ``runs`` runs of ``time_limit`` seconds each. It returns
+its log text and its median paths; it writes nothing into the output folder (the calling
+process does, see `folder`), so it can run in another process or on a Dask worker.
+
+Seeds: each experiment calls ``ompl.util.RNG.setSeed`` with a seed derived from the run's
+``--seed`` and the case name before it builds anything random, so OMPL's planners draw the
+same random numbers on every rerun (their results still depend on timing, as any time-limited
+sampling planner's do). The seed is an experiment parameter (``experiment_seed``).
+
+Paths: OMPL logs keep no paths, so a post-run event copies each exact solution's waypoints;
+per planner the run of median length is kept for the pictures.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import hashlib
+import math
+import os
+import re
+import socket
+import tempfile
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from teastar_ompl.bench.planner_sets import PlannerSpec
+from teastar_ompl.bench.problems import Case, Problem
+from teastar_ompl.errors import TeastarError
+from teastar_ompl.maps.grid_map import GridMap
+
+#: Seconds between the progress samples OMPL takes of planners that report progress.
+PROGRESS_INTERVAL = 0.05
+#: One experiment at a time per process: OMPL's seed and output handler are process-wide, and
+#: two benchmarks sharing a process would also distort each other's times.
+_EXPERIMENT_LOCK = threading.Lock()
+
+
+# -- tasks and results ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ExperimentTask:
+    """Everything one experiment needs except the map (sent once per process)."""
+
+    problem: Problem
+    case: Case
+    planners: tuple[PlannerSpec, ...]
+    planner_set: str
+    runs: int
+    time_limit: float
+    memory_limit: float
+    base_seed: int
+    seed: int
+
+    @property
+    def total_runs(self) -> int:
+        """Runs in this experiment, over all planners."""
+        return self.runs * len(self.planners)
+
+
+@dataclass(frozen=True)
+class ExperimentResult:
+    """A finished experiment: its OMPL log and each planner's median-length path."""
+
+    case: str
+    seed: int
+    log_text: str
+    paths: dict[str, dict[str, Any]]
+    wall_s: float
+    worker: str
+
+
+@dataclass(frozen=True)
+class ExperimentFailure:
+    """An experiment that raised (or whose process died); the others go on."""
+
+    case: str
+    error: str
+
+
+Outcome = ExperimentResult | ExperimentFailure
+
+
+def experiment_seed(base_seed: int, case: str) -> int:
+    """The seed of case ``case`` in a run with seed ``base_seed``: deterministic, 1 .. 2^31-1
+    (OMPL takes 0 as "pick one")."""
+    digest = hashlib.sha256(f"{base_seed}/{case}".encode()).digest()
+    return (int.from_bytes(digest[:4], "big") & 0x7FFFFFFF) or 1
+
+
+def _column(name: str) -> str:
+    """An experiment parameter name that is a plain SQL column name (Planner Arena's tables)."""
+    name = re.sub(r"[^a-z0-9_]", "_", name.lower())
+    return name if name[:1].isalpha() else f"p_{name}"
+
+
+def _parameters(task: ExperimentTask) -> list[tuple[str, str, str]]:
+    """The experiment parameters: problem, map, case, query, seeds, planner set, case data."""
+    case = task.case
+    params = [
+        ("problem", "VARCHAR(512)", task.problem.name),
+        ("map", "VARCHAR(512)", task.problem.map_path.name),
+        ("case_name", "VARCHAR(512)", case.name),
+        ("start_x", "REAL", repr(case.start[0])),
+        ("start_y", "REAL", repr(case.start[1])),
+        ("goal_x", "REAL", repr(case.goal[0])),
+        ("goal_y", "REAL", repr(case.goal[1])),
+        ("experiment_seed", "INTEGER", str(task.seed)),
+        ("base_seed", "INTEGER", str(task.base_seed)),
+        ("planner_set", "VARCHAR(512)", task.planner_set),
+    ]
+    for key, value in case.extra.items():
+        if isinstance(value, bool):
+            params.append((_column(f"case_{key}"), "BOOLEAN", str(int(value))))
+        elif isinstance(value, int):
+            params.append((_column(f"case_{key}"), "INTEGER", str(value)))
+        elif isinstance(value, float) and math.isfinite(value):
+            params.append((_column(f"case_{key}"), "REAL", repr(value)))
+        elif isinstance(value, str) and "\n" not in value and " = " not in value:
+            params.append((_column(f"case_{key}"), "VARCHAR(512)", value))
+    return params
+
+
+# -- one experiment ------------------------------------------------------------------------------
+@contextlib.contextmanager
+def quiet_ompl() -> Iterator[None]:
+    """OMPL's log silenced for a moment (messages expected and handled)."""
+    import ompl.util as ou
+
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        yield
+    finally:
+        ou.setLogLevel(level)
+
+
+def _set_seed(seed: int) -> None:
+    """Re-seed OMPL's seed generator; every RNG made after this draws from it. OMPL logs an
+    error when RNGs exist already (in a long-lived process they do), which is expected here."""
+    import ompl.util as ou
+
+    with quiet_ompl():
+        ou.RNG.setSeed(seed)
+
+
+def _median_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """The run of median length (the lower one for an even count)."""
+    ordered = sorted(runs, key=lambda r: (r["length"], r["run"]))
+    return ordered[(len(ordered) - 1) // 2]
+
+
+def _label_planners(bench: Any, labels: Sequence[str]) -> None:
+    """Log each planner under its label. ``setName`` mostly suffices, but some OMPL planners
+    rename themselves (BIT* with k-nearest neighbours insists on ``kBITstar``), so the recorded
+    names are set too."""
+    experiment = bench.getRecordedExperimentData()
+    recorded = experiment.planners
+    for entry, label in zip(recorded, labels, strict=True):
+        entry.name = f"geometric_{label}"
+    experiment.planners = recorded
+
+
+def run_experiment(
+    task: ExperimentTask, grid_map: GridMap, on_run: Callable[[], None] | None = None
+) -> ExperimentResult:
+    """Run one experiment (all planners on ``task.case``) in this process.
+
+    Args:
+        task: the experiment.
+        grid_map: the problem's map.
+        on_run: called after every run (for a progress bar).
+
+    Raises:
+        TeastarError: a planner of the set that cannot be built (checked before, so rare).
+    """
+    import ompl.tools as ot
+    import ompl.util as ou
+
+    from teastar_ompl.planners import make_setup, set_query
+    from teastar_ompl.planners.benchmark_extras import record_extras
+    from teastar_ompl.planners.registry import make_planner
+
+    with _EXPERIMENT_LOCK:
+        t0 = time.perf_counter()
+        _set_seed(task.seed)  # before the setup and planners make their RNGs
+        ss = make_setup(grid_map)
+        set_query(ss, task.case.start, task.case.goal)
+        si = ss.getSpaceInformation()
+        bench = ot.Benchmark(ss, task.case.name)
+        for name, kind, value in _parameters(task):
+            bench.addExperimentParameter(name, kind, value)
+        planners = []
+        for spec in task.planners:
+            planner = make_planner(spec.type, si, **spec.settings)
+            with quiet_ompl():  # BIT* warns when it keeps its own name; _label_planners copes
+                planner.setName(spec.label)  # OMPL logs it as geometric_<label>
+            bench.addPlanner(planner)
+            planners.append(planner)
+
+        labels = [spec.label for spec in task.planners]
+        solved: dict[str, list[dict[str, Any]]] = {label: [] for label in labels}
+        done = [0]
+
+        def post_run(planner: Any, _run: Any) -> None:
+            # OMPL runs planner after planner, `runs` times each: the count says whose run
+            # this is (a planner's own name need not be its label, see _label_planners).
+            label, run = labels[done[0] // task.runs], done[0] % task.runs
+            done[0] += 1
+            try:  # nothing may escape into OMPL's C++ loop
+                pdef = planner.getProblemDefinition()
+                if pdef is not None and pdef.hasExactSolution():
+                    path = pdef.getSolutionPath()
+                    points = [[float(s[0]), float(s[1])] for s in path.getStates()]
+                    solved[label].append(
+                        {"run": run, "length": float(path.length()), "path": points}
+                    )
+                if on_run is not None:
+                    on_run()
+            except Exception as exc:
+                ou.OMPL_ERROR(f"teastar bench: post-run event: {type(exc).__name__}: {exc}")
+
+        bench.setPostRunEvent(post_run)
+        # No console output (it would interleave with the progress bar), no simplification:
+        # the grid planners' paths are the result being compared.
+        request = ot.Request(
+            task.time_limit, task.memory_limit, task.runs, PROGRESS_INTERVAL, False, False, False
+        )
+        bench.benchmark(request)
+        record_extras(bench, planners)
+        _label_planners(bench, labels)
+        with tempfile.TemporaryDirectory(prefix="teastar-bench-") as tmp:
+            log = Path(tmp) / "experiment.log"
+            if not bench.saveResultsToFile(str(log)):
+                raise TeastarError(f"case {task.case.name!r}: OMPL could not write its log")
+            text = log.read_text()
+        del bench, planners, planner, ss, si  # free OMPL's objects before the next experiment
+        gc.collect()
+        paths = {label: _median_run(runs) for label, runs in solved.items() if runs}
+        return ExperimentResult(
+            case=task.case.name,
+            seed=task.seed,
+            log_text=text,
+            paths=paths,
+            wall_s=time.perf_counter() - t0,
+            worker=f"{socket.gethostname()}:{os.getpid()}",
+        )

@@ -1,0 +1,189 @@
+"""The layout of a ``teastar bench`` output folder, and the rules that keep it whole.
+
+::
+
+    OUT/run.json                 the manifest: settings, each experiment's state, invocations
+    OUT/logs/<case>.log          one OMPL Benchmark log per finished experiment
+    OUT/logs/<case>.paths.json   each planner's median-length path of that experiment
+    OUT/benchmark.db             every finished log merged (Planner Arena's SQLite schema)
+    OUT/summary.csv, summary.md, plots/
+    OUT/.lock                    held while a run writes into the folder
+
+Every file is written aside, flushed and renamed (`teastar_ompl.files`), so a kill or a power
+cut leaves the old file or the new one. A case counts as finished when ``run.json`` says so
+*and* its log is there, complete and ours (`check_log`); anything else is run again. Paths
+read from ``run.json`` must stay inside the folder.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import fcntl
+import json
+import os
+import re
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from teastar_ompl.errors import TeastarError
+from teastar_ompl.files import write_text_atomically
+
+MANIFEST = "run.json"
+LOGS = "logs"
+LOCK = ".lock"
+#: The line naming the experiment near an OMPL Benchmark log's top, and the last line of each
+#: planner's block.
+_LOG_HEAD = "Experiment "
+_PLANNER_END = "."
+
+
+def log_name(case: str) -> str:
+    """The file stem of a case's log: the name with anything but ``A-Za-z0-9._-`` as ``_``."""
+    return re.sub(r"[^A-Za-z0-9._-]", "_", case) or "_"
+
+
+def log_path(out: Path, case: str) -> Path:
+    """Where the log of ``case`` lives."""
+    return out / LOGS / f"{log_name(case)}.log"
+
+
+def paths_path(out: Path, case: str) -> Path:
+    """Where the median paths of ``case`` live."""
+    return out / LOGS / f"{log_name(case)}.paths.json"
+
+
+# -- the manifest --------------------------------------------------------------------------------
+def read_manifest(out: Path) -> dict[str, Any] | None:
+    """``run.json`` of an output folder, or None when there is none."""
+    path = Path(out) / MANIFEST
+    if not path.is_file():
+        return None
+    try:
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise TeastarError(f"{path}: unreadable run manifest ({exc})") from None
+    if not isinstance(manifest, dict) or not isinstance(manifest.get("config"), dict):
+        raise TeastarError(f"{path}: not a teastar bench run manifest")
+    if not isinstance(manifest.get("experiments", {}), dict):
+        raise TeastarError(f"{path}: its 'experiments' is not a table")
+    return manifest
+
+
+def write_manifest(out: Path, manifest: dict[str, Any]) -> None:
+    """Write ``run.json`` (aside, flushed, renamed)."""
+    write_text_atomically(Path(out) / MANIFEST, json.dumps(manifest, indent=2) + "\n")
+
+
+# -- logs ----------------------------------------------------------------------------------------
+def check_log(path: Path, experiment: str, planners: int) -> str | None:
+    """Why the OMPL log at ``path`` cannot be trusted (None when it can): missing, unreadable,
+    not the log of ``experiment``, or cut short (fewer than ``planners`` complete planner
+    blocks). OMPL's own reader loops forever on some cut logs, so logs are checked before
+    they are merged."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return "missing"
+    except (OSError, UnicodeDecodeError) as exc:
+        return f"unreadable ({exc})"
+    lines = text.splitlines()
+    if f"{_LOG_HEAD}{experiment}" not in lines[:2]:  # after an "OMPL version" line
+        return "not the log of this experiment"
+    declared = next((ln for ln in lines if ln.endswith(" planners")), None)
+    if declared is None or declared.split()[0] != str(planners):
+        return "its planner count is missing or wrong"
+    if lines.count(_PLANNER_END) != planners or lines[-1] != _PLANNER_END:
+        return "cut short"
+    return None
+
+
+def finished_log(out: Path, entry: Any, case: Any, planners: int) -> Path | None:
+    """The log of a finished experiment of ``case`` (a `Case`), or None when ``entry`` (its
+    manifest entry) does not say done for this query or the log fails `check_log`."""
+    if not (isinstance(entry, dict) and entry.get("status") == "done"):
+        return None
+    if entry.get("start") != list(case.start) or entry.get("goal") != list(case.goal):
+        return None
+    path = inside(out, entry.get("log"))
+    if path is None or check_log(path, case.name, planners) is not None:
+        return None
+    return path
+
+
+def inside(out: Path, relative: Any) -> Path | None:
+    """``out / relative`` when that is a path inside ``out`` (a damaged manifest must not make
+    us read or write elsewhere), else None."""
+    if not isinstance(relative, str) or not relative:
+        return None
+    root = Path(out).resolve()
+    path = (root / relative).resolve()
+    return path if path.is_relative_to(root) and path != root else None
+
+
+def read_paths(out: str | Path, case: str) -> dict[str, dict[str, Any]]:
+    """Each planner's median-length path of ``case`` (label -> run, length, path), as the
+    experiment kept it; empty when there is none."""
+    try:
+        kept = json.loads(paths_path(Path(out), case).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return kept if isinstance(kept, dict) else {}
+
+
+# -- one run at a time ---------------------------------------------------------------------------
+@contextlib.contextmanager
+def locked(out: Path) -> Iterator[None]:
+    """Hold ``out/.lock`` for the duration: a second run into the same folder is refused
+    (one line) instead of redoing the work and losing manifest entries. The lock is the
+    kernel's (``flock``), so a killed run leaves no stale lock; the file goes when the run
+    ends."""
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / LOCK
+    fd = _lock_file(path)
+    try:
+        os.write(fd, f"{os.getpid()}\n".encode())
+        yield
+    finally:
+        path.unlink(missing_ok=True)  # still holding the lock: a waiting run retries
+        os.close(fd)
+
+
+def _lock_file(path: Path) -> int:
+    """An open, locked ``path``; retried when the file was removed while we waited for it."""
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            os.close(fd)
+            if exc.errno in (errno.EAGAIN, errno.EACCES):
+                raise TeastarError(
+                    f"{path.parent}: another teastar bench is writing into this folder; wait "
+                    "for it or choose another --out"
+                ) from None
+            raise
+        try:
+            same = os.fstat(fd).st_ino == os.stat(path).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            return fd
+        os.close(fd)  # we locked a file that its owner removed on the way out: again
+
+
+__all__ = [
+    "LOGS",
+    "MANIFEST",
+    "check_log",
+    "finished_log",
+    "inside",
+    "locked",
+    "log_name",
+    "log_path",
+    "paths_path",
+    "read_manifest",
+    "read_paths",
+    "write_manifest",
+]

@@ -1,0 +1,342 @@
+"""`GridMap`: a binary occupancy grid placed in a world frame (x right, y up, as ROS map_server).
+
+The map frame has its origin at the lower-left corner of the grid; ``origin`` and ``yaw`` place
+it in the world (ROS map_server's ``origin: [x, y, yaw]``). Every conversion between world
+points and cells goes through `GridMap`, so a rotated map needs nothing special elsewhere.
+
+Besides the cells blocked for planning (``occupied``), a map may keep two layers for reports
+and pictures: ``unknown`` (cells the map file leaves unknown; blocked or not, as loaded) and
+``inflation`` (cells blocked only by a robot radius).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teastar_ompl.errors import MapError
+from teastar_ompl.maps import loaders, transforms
+from teastar_ompl.maps.options import MAP_OPTIONS, split_options
+from teastar_ompl.values import parse_settings, positive, real
+
+
+def _frozen_mask(mask: Any, shape: tuple[int, ...], what: str) -> np.ndarray | None:
+    if mask is None:
+        return None
+    mask = np.array(mask, dtype=bool, order="C")
+    if mask.shape != shape:
+        raise MapError(f"the {what} layer has shape {mask.shape}, the map {shape}")
+    mask.setflags(write=False)
+    return mask
+
+
+@dataclass(frozen=True, eq=False)
+class GridMap:
+    """A binary occupancy grid in a world frame.
+
+    Attributes:
+        occupied: H x W bool array, True = blocked for planning; row 0 is the image's top row.
+        resolution: world units per cell.
+        origin: world (x, y) of the map's lower-left corner.
+        name: a label for reports (usually the file's stem).
+        yaw: rotation of the map frame in the world, radians counter-clockwise (ROS's origin
+            yaw); 0 for almost every map.
+        unknown: H x W bool, the cells the map file marks unknown (None: it marks none).
+            They are in ``occupied`` when loaded with ``unknown="occupied"`` (the default).
+        inflation: H x W bool, the cells blocked only by a robot radius (None: no radius).
+        robot_radius: the radius ``inflation`` was made for, world units.
+
+    The centre of cell (column c, row r) is at ``origin + R(yaw) * resolution *
+    (c + 0.5, H - r - 0.5)``.
+    """
+
+    occupied: np.ndarray
+    resolution: float = 1.0
+    origin: tuple[float, float] = (0.0, 0.0)
+    name: str = ""
+    yaw: float = 0.0
+    unknown: np.ndarray | None = None
+    inflation: np.ndarray | None = None
+    robot_radius: float = 0.0
+
+    def __post_init__(self) -> None:
+        occ = np.asarray(self.occupied)
+        if occ.ndim != 2 or occ.shape[0] == 0 or occ.shape[1] == 0:
+            raise MapError(f"a grid map needs a non-empty 2-D array, got shape {occ.shape}")
+        if not (math.isfinite(self.resolution) and self.resolution > 0):
+            raise MapError(f"resolution must be a positive number, got {self.resolution}")
+        if not math.isfinite(self.yaw):
+            raise MapError(f"yaw must be a finite number, got {self.yaw}")
+        # A private copy: the caller's array stays writable and cannot change the map later.
+        occ = np.array(occ, dtype=bool, order="C")
+        occ.setflags(write=False)
+        set_ = object.__setattr__
+        set_(self, "occupied", occ)
+        set_(self, "resolution", float(self.resolution))
+        set_(self, "origin", (float(self.origin[0]), float(self.origin[1])))
+        set_(self, "yaw", float(self.yaw))
+        set_(self, "unknown", _frozen_mask(self.unknown, occ.shape, "unknown"))
+        set_(self, "inflation", _frozen_mask(self.inflation, occ.shape, "inflation"))
+        set_(self, "robot_radius", float(self.robot_radius))
+
+    # -- construction -------------------------------------------------------------------------
+    @classmethod
+    def from_array(
+        cls,
+        occupied: Any,
+        resolution: float = 1.0,
+        origin: tuple[float, float] = (0.0, 0.0),
+        name: str = "",
+    ) -> GridMap:
+        """A map from an H x W array whose true (non-zero) cells are obstacles."""
+        return cls(np.asarray(occupied, dtype=bool), resolution, tuple(origin), name)
+
+    @classmethod
+    def from_polygons(
+        cls,
+        geoms: Iterable[Any],
+        bounds: tuple[float, float, float, float],
+        resolution: float,
+        name: str = "",
+    ) -> GridMap:
+        """A grid over ``bounds = (xmin, ymin, xmax, ymax)`` with cells of ``resolution``
+        world units, a cell occupied when its centre lies inside or on one of ``geoms``
+        (shapely Polygons or MultiPolygons); see `loaders.polygon_cells`."""
+        layers = loaders.polygon_cells(geoms, bounds, resolution)
+        return cls(layers.occupied, layers.resolution, layers.origin, name)
+
+    @classmethod
+    def load(cls, path: str | Path, **options: Any) -> GridMap:
+        """Read a map file, by its kind; ``path`` may also name a bundled map
+        (``"paper-arena"``).
+
+        Kinds: images (PNG, PGM/PPM/PNM, JPEG, BMP, TIFF, WebP... anything OpenCV reads),
+        ROS map_server ``.yaml``, Moving AI ``.map``, polygon files (``.wkt``, ``.geojson``).
+        Options every kind takes (`teastar_ompl.maps.options`): ``unknown`` ("occupied" or
+        "free"), ``cell_size`` and ``robot_radius`` (world units); the others are the
+        loader's (see `teastar_ompl.maps.loaders`).
+
+        Raises:
+            MapError: one line naming the file and the problem.
+        """
+        common, own = split_options(options)
+        path = loaders.resolve_map_path(path)
+        layers = loaders.read_layers(path, **own)
+        try:  # checked after reading, so that a missing file is what is reported first
+            common = parse_settings(MAP_OPTIONS, common, "map option", error=MapError)
+            occupied = layers.occupied
+            if layers.unknown is not None and common["unknown"] == "occupied":
+                occupied = occupied | layers.unknown
+            grid = cls(
+                occupied, layers.resolution, layers.origin, path.stem, layers.yaw, layers.unknown
+            )
+            cell_size = common["cell_size"] or layers.cell_size
+            if cell_size is not None:
+                grid = grid.coarsen(cell_size)
+            if common["robot_radius"]:
+                grid = grid.clear_for_robot(common["robot_radius"])
+        except MapError as exc:
+            raise MapError(f"{path}: {exc}") from None
+        return grid
+
+    # -- shape and frame ------------------------------------------------------------------------
+    @property
+    def height(self) -> int:
+        """Number of rows."""
+        return int(self.occupied.shape[0])
+
+    @property
+    def width(self) -> int:
+        """Number of columns."""
+        return int(self.occupied.shape[1])
+
+    @property
+    def size(self) -> tuple[float, float]:
+        """The map's width and height in world units."""
+        return self.width * self.resolution, self.height * self.resolution
+
+    @property
+    def extent(self) -> tuple[float, float, float, float]:
+        """World bounds ``(xmin, ymin, xmax, ymax)`` (of the rotated map, when it has a yaw)."""
+        x0, y0 = self.origin
+        w, h = self.size
+        if self.yaw == 0.0:
+            return (x0, y0, x0 + w, y0 + h)
+        corners = self.to_world(np.array([[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]]))
+        (xmin, ymin), (xmax, ymax) = corners.min(axis=0), corners.max(axis=0)
+        return (float(xmin), float(ymin), float(xmax), float(ymax))
+
+    def to_world(self, points: Any) -> np.ndarray:
+        """(n, 2) map-frame points (from the lower-left corner, unrotated) in the world."""
+        points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        if self.yaw != 0.0:
+            points = transforms.rotate_points(points, self.yaw)
+        return points + np.asarray(self.origin)
+
+    def to_map_frame(self, x: float, y: float) -> tuple[float, float]:
+        """World point (x, y) in the map frame (from the lower-left corner, unrotated)."""
+        dx, dy = x - self.origin[0], y - self.origin[1]
+        if self.yaw == 0.0:
+            return dx, dy
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return c * dx + s * dy, -s * dx + c * dy
+
+    def cell_center(self, col: int, row: int) -> tuple[float, float]:
+        """World (x, y) of the centre of cell (col, row)."""
+        ((x, y),) = self.cell_centers([(col, row)])
+        return float(x), float(y)
+
+    def cell_centers(self, cells: Any) -> np.ndarray:
+        """World (x, y) of the centres of many (col, row) cells, as an (n, 2) array."""
+        cells = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
+        res = self.resolution
+        if self.yaw == 0.0:  # the same arithmetic as world_to_cell, so points round-trip
+            x = self.origin[0] + res * (cells[:, 0] + 0.5)
+            y = self.origin[1] + res * (self.height - cells[:, 1] - 0.5)
+            return np.stack([x, y], axis=1)
+        local = np.stack([res * (cells[:, 0] + 0.5), res * (self.height - cells[:, 1] - 0.5)], 1)
+        return self.to_world(local)
+
+    def world_to_cell(self, x: float, y: float) -> tuple[int, int]:
+        """The (col, row) of the cell holding world point (x, y); may lie outside the map.
+
+        A point on a cell boundary belongs to the cell to its right and above it, except on
+        the map's top and right edges, which belong to the last column and the first row.
+        """
+        if self.yaw == 0.0:
+            fx = (x - self.origin[0]) / self.resolution
+            fy = (y - self.origin[1]) / self.resolution
+            # Test the edges in world units, as contains_point does: the quotient in cells
+            # can round past the edge (with resolution 0.05, 0.3 / 0.05 is 6.000000000000001).
+            _, _, x1, y1 = self.extent
+            right, top = x <= x1, y <= y1
+        else:
+            mx, my = self.to_map_frame(x, y)
+            fx, fy = mx / self.resolution, my / self.resolution
+            w, h = self.size
+            right, top = mx <= w, my <= h
+        col = math.floor(fx)
+        up = math.floor(fy)
+        if col >= self.width and right:
+            col = self.width - 1
+        if up >= self.height and top:
+            up = self.height - 1
+        return col, self.height - 1 - up
+
+    def contains_cell(self, col: int, row: int) -> bool:
+        """Whether (col, row) is inside the map."""
+        return 0 <= col < self.width and 0 <= row < self.height
+
+    def contains_point(self, x: float, y: float) -> bool:
+        """Whether world point (x, y) lies on the map (edges included)."""
+        if self.yaw == 0.0:
+            x0, y0, x1, y1 = self.extent
+            return x0 <= x <= x1 and y0 <= y <= y1
+        mx, my = self.to_map_frame(x, y)
+        w, h = self.size
+        return 0.0 <= mx <= w and 0.0 <= my <= h
+
+    def is_free(self, col: int, row: int) -> bool:
+        """Whether cell (col, row) is inside the map and not blocked."""
+        return self.contains_cell(col, row) and not self.occupied[row, col]
+
+    def is_unknown(self, col: int, row: int) -> bool:
+        """Whether cell (col, row) is one the map file leaves unknown."""
+        return self.unknown is not None and bool(self.unknown[row, col])
+
+    def known_cells(self) -> tuple[slice, slice]:
+        """The rows and columns holding every cell that is not unknown (the whole map when
+        nothing is unknown, or everything is)."""
+        if self.unknown is None or self.unknown.all():
+            return slice(0, self.height), slice(0, self.width)
+        rows = np.flatnonzero(~self.unknown.all(axis=1))
+        cols = np.flatnonzero(~self.unknown.all(axis=0))
+        return slice(int(rows[0]), int(rows[-1]) + 1), slice(int(cols[0]), int(cols[-1]) + 1)
+
+    # -- derived maps ---------------------------------------------------------------------------
+    def coarsen(self, cell_size: float) -> GridMap:
+        """A map with cells ``cell_size`` world units wide, each covering k x k cells
+        (``cell_size = k * resolution``, k a whole number to within 1e-9 relative); a coarse
+        cell is blocked (unknown, inflated) if any cell it covers is.
+
+        The lower-left origin stays fixed, so when the height or width is not a multiple of k
+        the last coarse row at the top and column at the right reach past the map; the part
+        beyond the map counts as free, and the coarse map's extent grows by less than one
+        coarse cell.
+        """
+        cell_size = positive(cell_size, "cell size", MapError)
+        ratio = cell_size / self.resolution
+        k = round(ratio)
+        if k < 1 or abs(ratio - k) > 1e-9 * ratio:
+            raise MapError(
+                f"cell size {cell_size:g} is not a whole multiple of the resolution "
+                f"{self.resolution:g}"
+            )
+
+        def merged(layer: np.ndarray | None) -> np.ndarray | None:
+            return None if layer is None else transforms.coarsen_cells(layer, k)
+
+        return replace(
+            self,
+            occupied=merged(self.occupied),
+            resolution=self.resolution * k,
+            unknown=merged(self.unknown),
+            inflation=merged(self.inflation),
+        )
+
+    def inflate(self, radius: float) -> GridMap:
+        """A map whose obstacles grow by ``radius`` world units (a disc robot's configuration
+        space, by cell centres): a cell is blocked when its centre lies within ``radius``
+        (inclusive) of the centre of an obstacle cell.
+
+        Radii that are a whole number of cells, or the distance to any cell (such as
+        ``sqrt(2) * resolution``), are matched to within 1e-9 relative, so float rounding does
+        not decide whether a ring of cells is in or out. See `clear_for_robot` for the rule
+        that keeps whole paths clear.
+        """
+        radius = real(radius, "inflation radius", low=0.0, error=MapError)
+        blocked = transforms.within_centre_distance(self.occupied, radius / self.resolution)
+        return self._with_inflation(blocked, radius)
+
+    def clear_for_robot(self, radius: float) -> GridMap:
+        """The map a disc robot of ``radius`` world units plans on: a cell is blocked when any
+        point of it lies closer than ``radius`` to an obstacle cell, so a robot centred
+        anywhere on a path through free cells (straight segments touching free cells only,
+        as the planners make) keeps at least ``radius`` from every obstacle cell."""
+        radius = real(radius, "robot radius", low=0.0, error=MapError)
+        blocked = transforms.closer_than(self.occupied, radius / self.resolution)
+        return self._with_inflation(blocked, radius)
+
+    def _with_inflation(self, blocked: np.ndarray, radius: float) -> GridMap:
+        band = blocked & ~self.occupied
+        if self.inflation is not None:
+            band |= self.inflation
+        return replace(self, occupied=blocked, inflation=band, robot_radius=radius)
+
+    def distance_field(self) -> np.ndarray:
+        """H x W float array: world distance from each cell centre to the nearest obstacle
+        cell's centre (0 on obstacles, ``inf`` when there are none; the map's border does not
+        count as an obstacle). Computed on each call: keep it if you need it twice."""
+        return np.sqrt(transforms.squared_centre_distance(self.occupied)) * self.resolution
+
+    def __repr__(self) -> str:
+        extra = f", yaw={self.yaw:g}" if self.yaw else ""
+        if self.unknown is not None:
+            extra += f", unknown={int(self.unknown.sum())}"
+        if self.robot_radius:
+            extra += f", robot_radius={self.robot_radius:g}"
+        return (
+            f"GridMap(name={self.name!r}, {self.width}x{self.height}, "
+            f"resolution={self.resolution}, origin={self.origin}{extra}, "
+            f"blocked={int(self.occupied.sum())})"
+        )
+
+
+def load_map(path: str | Path, **options: Any) -> GridMap:
+    """`GridMap.load`, as a function."""
+    return GridMap.load(path, **options)

@@ -1,0 +1,78 @@
+"""The search kernels' settings, declared once.
+
+The Python drivers (`AstarSearch`, `TeastarSearch`, ...), the OMPL planners, the ``teastar``
+command's options and the planner-set files all take these declarations; nothing else
+declares or checks a kernel setting. This module imports neither numba nor numpy, so the CLI
+can build its options from it cheaply.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from teastar_ompl.errors import SettingError
+from teastar_ompl.values import Setting, parse_settings
+
+#: Default proximity threshold in cells. The paper names the check but no number; ten cells
+#: (a tenth of its 100 x 100 arena) sends none of its six cases to plain A*.
+DEFAULT_PROXIMITY = 10.0
+
+CONNECTIVITY = Setting(
+    "connectivity",
+    8,
+    "grid moves: 8 (diagonals, no corner cutting) or 4",
+    int,
+    choices=(8, 4),
+)
+WEIGHT = Setting(
+    "weight",
+    1.0,
+    "heuristic weight; 1 = optimal, above 1 = weighted A* (faster, longer paths)",
+    float,
+    low=1.0,
+)
+PRECOMPUTE_HEURISTIC = Setting(
+    "precompute_heuristic",
+    False,
+    "fill the heuristic of every free cell before searching (the paper's conventional A*)",
+    bool,
+)
+PROXIMITY = Setting(
+    "proximity",
+    DEFAULT_PROXIMITY,
+    "TEA*: plain A* below this start-goal distance, in cells",
+    float,
+    low=0.0,
+)
+SEARCH = Setting(
+    "search",
+    "astar",
+    "TEA*: the search from the switching point, A* (the paper's) or jump point search",
+    str,
+    choices=("astar",),
+)
+
+#: Each kernel's settings, in the order ``--help`` and the docs list them.
+KERNEL_SETTINGS: dict[str, tuple[Setting, ...]] = {
+    "astar": (CONNECTIVITY, WEIGHT, PRECOMPUTE_HEURISTIC),
+    "teastar": (PROXIMITY, SEARCH, CONNECTIVITY, WEIGHT, PRECOMPUTE_HEURISTIC),
+}
+#: Every kernel setting once, for the command line.
+ALL_SETTINGS: tuple[Setting, ...] = tuple(
+    {s.name: s for kind in KERNEL_SETTINGS.values() for s in kind}.values()
+)
+#: The kernels by name.
+KERNELS = tuple(KERNEL_SETTINGS)
+
+
+def kernel_settings(kernel: str, given: Mapping[str, Any]) -> dict[str, Any]:
+    """``given`` checked for ``kernel`` ("astar", "teastar", ...), defaults filled in.
+
+    Raises:
+        SettingError: one line, for an unknown kernel, an unknown setting or a bad value.
+    """
+    declared = KERNEL_SETTINGS.get(kernel)
+    if declared is None:
+        raise SettingError(f"unknown planner {kernel!r}; choose from {', '.join(KERNELS)}")
+    return parse_settings(declared, given, kernel)
