@@ -187,7 +187,7 @@ def test_summary_against_the_baseline(serial: Path) -> None:
         if r["planner"] == "GridAstar-paper":  # the same optimal path as the baseline
             assert float(r["length_change_pct"]) == pytest.approx(0.0, abs=1e-9)
     md = (serial / "summary.md").read_text()
-    assert "% time vs GridAstar" in md and md.count("| corner |") == len(LABELS)
+    assert "% solve time vs GridAstar" in md and md.count("| corner |") == len(LABELS)
 
 
 def test_plots_are_pictures(serial: Path) -> None:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import multiprocessing as mp
+import os
 import queue as queue_mod
 import signal
 import sys
@@ -70,22 +71,34 @@ def _die_with_parent() -> None:
             libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
-def _child(task: ExperimentTask, grid_map: GridMap, results: Any) -> None:
+def _child(task: ExperimentTask, grid_map: GridMap, results: Any, log_level: Any) -> None:
     """A worker process: run one experiment, report its runs and its outcome, exit."""
+    import ompl.util as ou
+
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides about Ctrl-C
+    ou.setLogLevel(log_level)  # as the parent's: a spawned process starts afresh
     try:
         outcome: Outcome = run_experiment(task, grid_map, on_run=lambda: results.put(("run",)))
     except Exception as exc:
         outcome = failure(task, exc)
     results.put(("done", outcome))
+    results.close()
+    results.join_thread()  # the outcome is in the pipe
+    # No interpreter teardown: nanobind would report the objects OMPL's wheel never frees.
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 def _processes(
     tasks: Sequence[ExperimentTask], grid_map: GridMap, workers: int, progress: Progress
 ) -> Iterator[Outcome]:
+    import ompl.util as ou
+
     ctx = mp.get_context("spawn")
     results = ctx.Queue()
+    log_level = ou.getLogLevel()  # an enum that pickles
     waiting = list(tasks)
     running: dict[str, tuple[Any, ExperimentTask]] = {}
     reported: set[str] = set()
@@ -93,7 +106,9 @@ def _processes(
         while waiting or running:
             while waiting and len(running) < workers:
                 task = waiting.pop(0)
-                process = ctx.Process(target=_child, args=(task, grid_map, results), daemon=True)
+                process = ctx.Process(
+                    target=_child, args=(task, grid_map, results, log_level), daemon=True
+                )
                 process.start()
                 running[task.case.name] = (process, task)
             try:

@@ -57,6 +57,7 @@ class RunRow:
     solved: bool
     time: float
     length: float | None
+    solve_time: float | None = None  # the planner's own work (see `experiment`); None if unknown
 
 
 def _connect(db: Path) -> contextlib.closing[sqlite3.Connection]:
@@ -70,7 +71,7 @@ def read_runs(db: Path) -> list[RunRow]:
     (``Exact solution``, ``Crash``, ...)."""
     sql = """
         SELECT experiments.name, plannerConfigs.name, COALESCE(enums.description, runs.status),
-               runs.solved, runs.time, {length}
+               runs.solved, runs.time, {length}, {solve_time}
         FROM runs
         JOIN experiments ON runs.experimentid = experiments.id
         JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id
@@ -81,7 +82,8 @@ def read_runs(db: Path) -> list[RunRow]:
         columns = {r[1] for r in conn.execute("PRAGMA table_info(runs)")}
         # OMPL logs no solution length when no run of the experiment found a path
         length = "runs.solution_length" if "solution_length" in columns else "NULL"
-        rows = conn.execute(sql.format(length=length)).fetchall()
+        solve_time = "runs.solve_time" if "solve_time" in columns else "NULL"
+        rows = conn.execute(sql.format(length=length, solve_time=solve_time)).fetchall()
     return [
         RunRow(
             experiment=exp,
@@ -90,8 +92,9 @@ def read_runs(db: Path) -> list[RunRow]:
             solved=bool(solved),
             time=float(time),
             length=float(length) if solved and length is not None else None,
+            solve_time=float(own) if own not in (None, "") else None,
         )
-        for exp, name, status, solved, time, length in rows
+        for exp, name, status, solved, time, length, own in rows
     ]
 
 

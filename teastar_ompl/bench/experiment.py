@@ -156,6 +156,35 @@ def _median_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return ordered[(len(ordered) - 1) // 2]
 
 
+SOLVE_TIME = "solve time REAL"
+
+
+def _record_solve_times(
+    bench: Any, planners: Sequence[Any], spans: Sequence[Sequence[float | None]]
+) -> None:
+    """Each run's ``solve time REAL``: the planner's own work, without OMPL's thread artifact
+    (the benchmark's ``time`` includes up to a millisecond of waiting for its termination
+    condition's thread). Ours measure their whole ``solve`` call inside it; OMPL's planners
+    are timed from the first to the last validity or motion check of the run, which our
+    pixel validators stamp (a run without any check gets no value)."""
+    experiment = bench.getRecordedExperimentData()
+    recorded = experiment.planners
+    for entry, planner, planner_spans in zip(recorded, planners, spans, strict=True):
+        runs = entry.runs
+        for run, span in zip(runs, planner_spans, strict=True):
+            own = (
+                run.to_dict().get("grid solve time REAL")
+                if hasattr(planner, "run_records")
+                else None
+            )
+            if own is not None:
+                run[SOLVE_TIME] = own
+            elif span is not None:
+                run[SOLVE_TIME] = repr(span)
+        entry.runs = runs
+    experiment.planners = recorded
+
+
 def _label_planners(bench: Any, labels: Sequence[str]) -> None:
     """Log each planner under its label. ``setName`` mostly suffices, but some OMPL planners
     rename themselves (BIT* with k-nearest neighbours insists on ``kBITstar``), so the recorded
@@ -186,6 +215,7 @@ def run_experiment(
     from teastar_ompl.planners import make_setup, set_query
     from teastar_ompl.planners.benchmark_extras import record_extras
     from teastar_ompl.planners.registry import make_planner
+    from teastar_ompl.planners.validity import CheckClock, watch_checks
 
     with _EXPERIMENT_LOCK:
         t0 = time.perf_counter()
@@ -193,6 +223,8 @@ def run_experiment(
         ss = make_setup(grid_map)
         set_query(ss, task.case.start, task.case.goal)
         si = ss.getSpaceInformation()
+        clock = CheckClock()
+        watch_checks(si, clock)
         bench = ot.Benchmark(ss, task.case.name)
         for name, kind, value in _parameters(task):
             bench.addExperimentParameter(name, kind, value)
@@ -206,13 +238,18 @@ def run_experiment(
 
         labels = [spec.label for spec in task.planners]
         solved: dict[str, list[dict[str, Any]]] = {label: [] for label in labels}
+        spans: dict[str, list[float | None]] = {label: [] for label in labels}
         done = [0]
+
+        def pre_run(_planner: Any) -> None:
+            clock.reset()
 
         def post_run(planner: Any, _run: Any) -> None:
             # OMPL runs planner after planner, `runs` times each: the count says whose run
             # this is (a planner's own name need not be its label, see _label_planners).
             label, run = labels[done[0] // task.runs], done[0] % task.runs
             done[0] += 1
+            spans[label].append(clock.span())
             try:  # nothing may escape into OMPL's C++ loop
                 pdef = planner.getProblemDefinition()
                 if pdef is not None and pdef.hasExactSolution():
@@ -226,6 +263,7 @@ def run_experiment(
             except Exception as exc:
                 ou.OMPL_ERROR(f"teastar bench: post-run event: {type(exc).__name__}: {exc}")
 
+        bench.setPreRunEvent(pre_run)
         bench.setPostRunEvent(post_run)
         # No console output (it would interleave with the progress bar), no simplification:
         # the grid planners' paths are the result being compared.
@@ -233,7 +271,9 @@ def run_experiment(
             task.time_limit, task.memory_limit, task.runs, PROGRESS_INTERVAL, False, False, False
         )
         bench.benchmark(request)
+        watch_checks(si, None)
         record_extras(bench, planners)
+        _record_solve_times(bench, planners, [spans[label] for label in labels])
         _label_planners(bench, labels)
         with tempfile.TemporaryDirectory(prefix="teastar-bench-") as tmp:
             log = Path(tmp) / "experiment.log"

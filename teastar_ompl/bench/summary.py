@@ -1,11 +1,14 @@
 """``summary.csv`` and ``summary.md``: per case and planner, runs, solved, crashes, median and
-quartiles of time and path length, and the change against a baseline planner.
+quartiles of solve time, OMPL's time and path length, and the change against a baseline.
 
-Time is OMPL's measured solve time of every run (a run that fails counts with the time it
-took, usually the limit, as Planner Arena counts it); length is over the runs that found an
-exact solution, in the problem's length unit. The changes are of medians, in percent of the
-baseline's: ``time_change_pct`` -94.6 means 94.6 % less time than the baseline, and
-``length_change_pct`` +3.9 a path 3.9 % longer.
+Two times per run (see `experiment`): ``solve_time``, the planner's own work, which ranks
+planners correctly at any scale, and ``time``, OMPL's Benchmark measure, which adds up to a
+millisecond of waiting for its termination condition's thread to every run, whatever the
+planner. The summary ranks by solve time and shows both. A run that fails counts with the
+time it took (usually the limit), as Planner Arena counts it; length is over the runs that
+found an exact solution, in the problem's length unit. The changes are of medians, in percent
+of the baseline's: ``solve_time_change_pct`` -94.6 means 94.6 % less time than the baseline,
+and ``length_change_pct`` +3.9 a path 3.9 % longer.
 """
 
 from __future__ import annotations
@@ -29,12 +32,16 @@ COLUMNS = (
     "runs",
     "solved",
     "crashed",
+    "solve_time_median_s",
+    "solve_time_q1_s",
+    "solve_time_q3_s",
     "time_median_s",
     "time_q1_s",
     "time_q3_s",
     "length_median",
     "length_q1",
     "length_q3",
+    "solve_time_change_pct",
     "time_change_pct",
     "length_change_pct",
 )
@@ -67,6 +74,7 @@ def summarize(
     rows = []
     for (case, planner), group in groups.items():
         times = quartiles([r.time for r in group])
+        own = quartiles([r.solve_time for r in group if r.solve_time is not None])
         lengths = quartiles([r.length * length_scale for r in group if r.length is not None])
         rows.append(
             {
@@ -75,6 +83,9 @@ def summarize(
                 "runs": len(group),
                 "solved": sum(r.solved for r in group),
                 "crashed": sum(r.status == "Crash" for r in group),
+                "solve_time_median_s": own[1] if own else None,
+                "solve_time_q1_s": own[0] if own else None,
+                "solve_time_q3_s": own[2] if own else None,
                 "time_median_s": times[1] if times else None,
                 "time_q1_s": times[0] if times else None,
                 "time_q3_s": times[2] if times else None,
@@ -86,6 +97,9 @@ def summarize(
     base = {row["case"]: row for row in rows if row["planner"] == baseline}
     for row in rows:
         ref = base.get(row["case"], {})
+        row["solve_time_change_pct"] = _change(
+            row["solve_time_median_s"], ref.get("solve_time_median_s")
+        )
         row["time_change_pct"] = _change(row["time_median_s"], ref.get("time_median_s"))
         row["length_change_pct"] = _change(row["length_median"], ref.get("length_median"))
     return rows
@@ -108,6 +122,10 @@ def _pct(value: float | None) -> str:
     return "" if value is None else f"{value:+.1f}"
 
 
+def _iqr(row: dict[str, Any], q1: str, q3: str) -> str:
+    return f"{_num(row[q1])} - {_num(row[q3])}" if row[q1] is not None else ""
+
+
 def _markdown(
     rows: Sequence[dict[str, Any]], baseline: str, title: str, unit: str, notes: Sequence[str]
 ) -> str:
@@ -116,18 +134,22 @@ def _markdown(
         "Case",
         "Planner",
         "Solved",
-        "Time median (s)",
-        "Time IQR (s)",
+        "Solve time median (s)",
+        "Solve time IQR (s)",
+        "OMPL time median (s)",
         f"Length median ({unit})",
         "Length IQR",
-        f"% time vs {baseline}",
+        f"% solve time vs {baseline}",
         f"% length vs {baseline}",
     ]
     lines = [
         f"# {title}",
         "",
-        f"Medians and quartiles (Q1 - Q3) per case and planner; time over all runs, length over "
-        f"solved runs; changes of medians against {baseline} (negative = less).",
+        "Medians and quartiles (Q1 - Q3) per case and planner; times over all runs, length "
+        f"over solved runs; changes of medians against {baseline} (negative = less). Solve "
+        "time is the planner's own work; OMPL time is the Benchmark's measure, which adds up "
+        "to a millisecond of waiting for its termination condition's thread to every run "
+        "(rank sub-millisecond planners by solve time).",
         "",
         *notes,
     ]
@@ -136,22 +158,17 @@ def _markdown(
         solved = f"{r['solved']}/{r['runs']}" + (
             f" ({r['crashed']} crashed)" if r["crashed"] else ""
         )
-        iqr_t = (
-            f"{_num(r['time_q1_s'])} - {_num(r['time_q3_s'])}" if r["time_q1_s"] is not None else ""
-        )
-        iqr_l = (
-            f"{_num(r['length_q1'])} - {_num(r['length_q3'])}" if r["length_q1"] is not None else ""
-        )
         cells.append(
             [
                 r["case"],
                 r["planner"],
                 solved,
+                _num(r["solve_time_median_s"]),
+                _iqr(r, "solve_time_q1_s", "solve_time_q3_s"),
                 _num(r["time_median_s"]),
-                iqr_t,
                 _num(r["length_median"], 6),
-                iqr_l,
-                _pct(r["time_change_pct"]),
+                _iqr(r, "length_q1", "length_q3"),
+                _pct(r["solve_time_change_pct"]),
                 _pct(r["length_change_pct"]),
             ]
         )

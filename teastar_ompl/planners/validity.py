@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from time import perf_counter
 from typing import Any
 
 import numba
@@ -32,6 +33,42 @@ def compiled_entry(dispatcher: Any, *args: Any) -> Callable[..., Any]:
         return dispatcher.overloads[signature].entry_point
     except (AttributeError, KeyError, TypeError):
         return dispatcher
+
+
+class CheckClock:
+    """When a planning run's first state validity check and its last motion check happened
+    (``time.perf_counter`` seconds; negative before any). A benchmark reads the span of each
+    run of OMPL's planners from it: the planner's own work, without the time OMPL's runner
+    spends around the solve (`watch_checks`). Only motion checks read the clock each time
+    (they cost a microsecond or more; state checks a few tenths).
+
+    OMPL's Benchmark (run from Python, it solves in the calling thread) measures a solved
+    run's path after the solve, and the first thing it asks of our checker then is the path's
+    clearance: that call stops the clock, so the path's own checks are not stamped.
+    """
+
+    __slots__ = ("first", "last", "running")
+
+    def __init__(self) -> None:
+        self.first = self.last = -1.0
+        self.running = True
+
+    def reset(self) -> None:
+        """Forget the last run's checks and stamp again."""
+        self.first = self.last = -1.0
+        self.running = True
+
+    def span(self) -> float | None:
+        """Seconds from the first to the last check since `reset`; None without checks."""
+        return self.last - self.first if self.first >= 0.0 else None
+
+
+def watch_checks(si: ob.SpaceInformation, clock: CheckClock | None) -> None:
+    """Have the pixel validators of ``si`` (from `make_setup`) stamp ``clock`` (None stops
+    it): the first state check of a run, and every motion check (a clock read each)."""
+    for validator in (si.getStateValidityChecker(), si.getMotionValidator()):
+        if isinstance(validator, PixelValidityChecker | PixelMotionValidator):
+            validator.watch(clock)
 
 
 def _frame_of(si: ob.SpaceInformation, grid_map: GridMap) -> tuple[Any, ...]:
@@ -83,8 +120,13 @@ class PixelValidityChecker(ob.StateValidityChecker):
             rotation,
             ox,
             oy,
+            None,  # the CheckClock to stamp, see watch_checks
         )
         self._distance: np.ndarray | None = None  # the distance field, made on first use
+
+    def watch(self, clock: CheckClock | None) -> None:
+        """Stamp ``clock`` on every check from now on (None: stop)."""
+        self._frame = (*self._frame[:-1], clock)
 
     def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
         """The (col, row) holding world point (x, y), or None outside the map (or NaN);
@@ -95,7 +137,9 @@ class PixelValidityChecker(ob.StateValidityChecker):
 
     def isValid(self, state: ob.State) -> bool:
         """Whether ``state``'s (x, y) is on the map and in a free cell."""
-        x0, y0, x1, y1, res, w, h, blocked, se2, rotation, ox, oy = self._frame
+        x0, y0, x1, y1, res, w, h, blocked, se2, rotation, ox, oy, clock = self._frame
+        if clock is not None and clock.first < 0.0 and clock.running:
+            clock.first = clock.last = perf_counter()  # a run starts by checking its start
         if se2:
             x = state.getX()
             y = state.getY()
@@ -128,7 +172,9 @@ class PixelValidityChecker(ob.StateValidityChecker):
         The map's border also bounds the clearance (beyond it states are invalid). 0 for an
         invalid state.
         """
-        se2 = self._frame[8]
+        se2, clock = self._frame[8], self._frame[-1]
+        if clock is not None:  # the solve is over: what follows checks its path
+            clock.running = False
         x, y = (state.getX(), state.getY()) if se2 else (state[0], state[1])
         cell = self.cell_of(x, y)
         if cell is None or self.grid_map.occupied[cell[1], cell[0]]:
@@ -181,7 +227,12 @@ class PixelMotionValidator(ob.MotionValidator):
             float(grid.height),
             se2,
             rotation,
+            None,  # the CheckClock to stamp, see watch_checks
         )
+
+    def watch(self, clock: CheckClock | None) -> None:
+        """Stamp ``clock`` on every check from now on (None: stop)."""
+        self._call = (*self._call[:-1], clock)
 
     def to_cells(self, x: float, y: float) -> tuple[float, float]:
         """World (x, y) in cell units of the kernel: x along columns, y down the rows."""
@@ -191,7 +242,12 @@ class PixelMotionValidator(ob.MotionValidator):
 
     def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:
         """Whether the straight segment from ``s1`` to ``s2`` touches only free cells."""
-        kernel, blocked, stride, w, h, ox, oy, res, top, se2, rotation = self._call
+        kernel, blocked, stride, w, h, ox, oy, res, top, se2, rotation, clock = self._call
+        if clock is not None and clock.running:
+            t = perf_counter()
+            if clock.first < 0.0:
+                clock.first = t
+            clock.last = t
         if se2:
             x1, y1, x2, y2 = s1.getX(), s1.getY(), s2.getX(), s2.getY()
         else:
