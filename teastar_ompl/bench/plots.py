@@ -12,15 +12,15 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 from matplotlib import ticker
+from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 
 from teastar_ompl.bench.database import RunRow, read_runs
 from teastar_ompl.bench.folder import log_name, read_paths
 from teastar_ompl.maps.grid_map import GridMap
-from teastar_ompl.plotting import save_figure
+from teastar_ompl.plotting import path_colors, save_figure
 
 _COLUMNS = 4
 
@@ -37,8 +37,14 @@ def _order(runs: Sequence[RunRow]) -> tuple[list[str], list[str]]:
 
 
 def _colors(planners: Sequence[str]) -> dict[str, str]:
-    cycle = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
-    return {p: cycle[(i + 3) % len(cycle)] for i, p in enumerate(planners)}  # as plot_paths
+    """Each planner's colour, the one `plot_paths` gives its path."""
+    return dict(zip(planners, path_colors(len(planners)), strict=True))
+
+
+def _light(color: str, share: float = 0.6) -> tuple[float, float, float]:
+    """``color`` mixed with white (opaque, where alpha would be: PostScript has none)."""
+    r, g, b = to_rgb(color)
+    return share * r + 1.0 - share, share * g + 1.0 - share, share * b + 1.0 - share
 
 
 def box_plots(
@@ -64,8 +70,7 @@ def box_plots(
             labels.append(p)
         parts = ax.boxplot(data, patch_artist=True, widths=0.6)
         for patch, p in zip(parts["boxes"], planners, strict=True):
-            patch.set_facecolor(colors[p])
-            patch.set_alpha(0.6)
+            patch.set_facecolor(_light(colors[p]))
         ax.set_xticks(range(1, len(labels) + 1), labels, rotation=45, ha="right", fontsize=7)
         ax.set_title(case, fontsize=8)
         if metric == "time":
