@@ -14,7 +14,7 @@ the compiled loop (`BatchResult.times_s`). Both are wall times of the search alo
 loading, no process start). The 1-minute load average is taken before every measurement.
 Usage (from the repository root)::
 
-    PYTHONPATH=. python benchmarks/bench_warthog.py [--warthog /tmp/warthog] [--rounds 3]
+    PYTHONPATH=. python benchmarks/bench_warthog.py [--warthog /tmp/warthog] [--rounds 5]
         [--maps arena2 ...] [--data DIR] [--readme]
 
 ``--readme`` writes the tables into benchmarks/README.md, between the markers under
@@ -79,6 +79,7 @@ class Runs:
     expansions: int = 0
     lengths: np.ndarray | None = None
     python_per_query: list[float] = field(default_factory=list)  # ours: s a query outside
+    cpu_share: list[float] = field(default_factory=list)  # ours: thread CPU / wall of the call
 
     @property
     def median(self) -> float:
@@ -136,6 +137,7 @@ def bench_map(name: str, data: Path, warthog: Path, rounds: int, folder: Path) -
             res = solve_many(grid, queries, planner, **settings)
             ours[key].times.append(float(res.times_s.sum()))
             ours[key].python_per_query.append((res.wall_s - res.times_s.sum()) / len(queries))
+            ours[key].cpu_share.append(res.cpu_s / res.wall_s)
             ours[key].expansions, ours[key].lengths = int(res.expansions.sum()), res.lengths
         print(f"{name}: round {r + 1}/{rounds}", file=sys.stderr, flush=True)
     optimal = np.array([s.optimal_length for s in scenarios])
@@ -178,18 +180,21 @@ def tables(results: dict[str, dict[str, Any]], whole: dict[str, tuple[int, int]]
         "**Search time**, whole scenario files (maze512-1-0: its last 1000 scenarios): the "
         "median over rounds of the summed per-query search time, ms; ratio = ours / "
         "warthog's (below 1: ours faster). Load = the 1-minute load average before each "
-        "measurement of the row (lowest-highest).",
+        "measurement of the row (lowest-highest); CPU share = thread CPU time / wall time "
+        "of our calls (lowest; below 1: another process held our core for that share of the "
+        "time, which our wall-clock figures then include).",
         "",
-        "| map | queries | load | warthog A\\* | our A\\* | A\\* ratio | warthog jps2 "
+        "| map | queries | load | CPU share | warthog A\\* | our A\\* | A\\* ratio | warthog jps2 "
         "| warthog jps | our JPS | JPS / jps2 | TEA\\* (A\\*) | TEA\\* (JPS) "
         "| TEA\\* (JPS) / our JPS | TEA\\* (A\\*) / TEA\\* (JPS) |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for name, r in results.items():
         t, o = r["theirs"], r["ours"]
+        share = min(x for runs in o.values() for x in runs.cpu_share)
         n = len(r["optimal"])
         out.append(
-            f"| {name} | {n} | {load_range(*t.values(), *o.values())} | "
+            f"| {name} | {n} | {load_range(*t.values(), *o.values())} | {share:.2f} | "
             f"{ms(t['astar'].median)} | {ms(o['astar'].median)} | "
             f"{o['astar'].median / t['astar'].median:.2f} | {ms(t['jps2'].median)} | "
             f"{ms(t['jps'].median)} | {ms(o['jps'].median)} | "
@@ -257,7 +262,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--warthog", type=Path, default=DEFAULT_WARTHOG, help="warthog's build dir")
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA, help="folder of .map/.scen files")
     ap.add_argument("--maps", nargs="+", default=None, help="map names (or parts); default all")
-    ap.add_argument("--rounds", type=int, default=3, help="A B rounds to take medians over")
+    ap.add_argument("--rounds", type=int, default=5, help="A B rounds to take medians over")
     ap.add_argument("--readme", action="store_true", help="write the tables into the README")
     args = ap.parse_args(argv)
     if args.rounds < 1:
