@@ -115,7 +115,8 @@ def path_points(
 ) -> list[Point]:
     """The world path: the start point, the centres of ``cells``, the goal point (repeated
     points dropped)."""
-    points = [tuple(start_xy), *map(tuple, grid_map.cell_centers(cells).tolist()), tuple(goal_xy)]
+    centre = grid_map.cell_center
+    points = [tuple(start_xy), *(centre(c, r) for c, r in cells.tolist()), tuple(goal_xy)]
     out = [points[0]]
     for p in points[1:]:
         if p != out[-1]:

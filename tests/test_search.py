@@ -281,3 +281,16 @@ def test_turning_points_drop_collinear_vertices() -> None:
     path = np.array([[0, 0], [1, 1], [2, 2], [3, 2], [4, 2], [4, 3]])
     np.testing.assert_array_equal(turning_points(path), [[0, 0], [2, 2], [4, 2], [4, 3]])
     assert polyline_length(turning_points(path)) == pytest.approx(polyline_length(path))
+
+
+def test_a_path_of_turns_only_is_the_full_paths_turning_points() -> None:
+    grid = SearchGrid(GridMap.load(DATA / "arena2.map").occupied)
+    for s in read_scenarios(DATA / "arena2.map.scen")[::45]:
+        search = AstarSearch(grid, s.start, s.goal)
+        search.step()
+        full, turns = search.result(), search.result(turns_only=True)
+        np.testing.assert_array_equal(turns.path, turning_points(full.path))
+        assert turns.length == full.length
+    same = AstarSearch(grid, (11, 107), (11, 107))
+    same.step()
+    assert same.result(turns_only=True).path.tolist() == [[11, 107]]

@@ -11,6 +11,7 @@ and pictures: ``unknown`` (cells the map file leaves unknown; blocked or not, as
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
@@ -145,22 +146,22 @@ class GridMap:
         return grid
 
     # -- shape and frame ------------------------------------------------------------------------
-    @property
+    @functools.cached_property
     def height(self) -> int:
         """Number of rows."""
         return int(self.occupied.shape[0])
 
-    @property
+    @functools.cached_property
     def width(self) -> int:
         """Number of columns."""
         return int(self.occupied.shape[1])
 
-    @property
+    @functools.cached_property
     def size(self) -> tuple[float, float]:
         """The map's width and height in world units."""
         return self.width * self.resolution, self.height * self.resolution
 
-    @property
+    @functools.cached_property
     def extent(self) -> tuple[float, float, float, float]:
         """World bounds ``(xmin, ymin, xmax, ymax)`` (of the rotated map, when it has a yaw)."""
         x0, y0 = self.origin
@@ -187,9 +188,14 @@ class GridMap:
         return c * dx + s * dy, -s * dx + c * dy
 
     def cell_center(self, col: int, row: int) -> tuple[float, float]:
-        """World (x, y) of the centre of cell (col, row)."""
-        ((x, y),) = self.cell_centers([(col, row)])
-        return float(x), float(y)
+        """World (x, y) of the centre of cell (col, row) (the arithmetic of `cell_centers`,
+        without numpy: planners call it on every solve)."""
+        res = self.resolution
+        mx, my = res * (col + 0.5), res * (self.height - row - 0.5)
+        if self.yaw == 0.0:
+            return self.origin[0] + mx, self.origin[1] + my
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return self.origin[0] + c * mx - s * my, self.origin[1] + s * mx + c * my
 
     def cell_centers(self, cells: Any) -> np.ndarray:
         """World (x, y) of the centres of many (col, row) cells, as an (n, 2) array."""

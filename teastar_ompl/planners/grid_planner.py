@@ -71,6 +71,26 @@ RESOLUTION = Setting(
 PLANNER_SETTINGS = (SLICE_EXPANSIONS, RESOLUTION)
 
 
+class _SettingAttribute:
+    """A planner setting as an attribute: checked when set (a one-line SettingError), and the
+    planner prepared again for the new value."""
+
+    def __init__(self, setting: Setting) -> None:
+        self.setting = setting
+        self.slot = f"_setting_{setting.name}"
+
+    def __get__(self, planner: Any, owner: type | None = None) -> Any:
+        if planner is None:
+            return self
+        return planner.__dict__[self.slot]
+
+    def __set__(self, planner: Any, value: Any) -> None:
+        name = self.setting.name
+        checked = parse_settings((self.setting,), {name: value}, planner.NAME)[name]
+        planner.__dict__[self.slot] = checked
+        planner.__dict__["_prepared"] = None
+
+
 @dataclass(frozen=True)
 class Prepared:
     """What a solve needs that depends only on the SpaceInformation and the settings."""
@@ -113,17 +133,17 @@ class GridPlanner(ob.Planner):
     KERNEL: ClassVar[str] = "astar"
     SETTINGS: ClassVar[tuple[Setting, ...]] = (*KERNEL_SETTINGS["astar"], *PLANNER_SETTINGS)
 
-    _SETTING_NAMES: ClassVar[frozenset[str]] = frozenset(s.name for s in SETTINGS)
-
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
         cls.SETTINGS = (*KERNEL_SETTINGS[cls.KERNEL], *PLANNER_SETTINGS)
-        cls._SETTING_NAMES = frozenset(s.name for s in cls.SETTINGS)
+        for setting in cls.SETTINGS:
+            setattr(cls, setting.name, _SettingAttribute(setting))
 
     def __init__(self, si: ob.SpaceInformation, **settings: Any) -> None:
         super().__init__(si, self.NAME)
         values = parse_settings(self.SETTINGS, settings, self.NAME, error=SettingError)
-        self.__dict__.update(values)
+        for name, value in values.items():
+            self.__dict__[f"_setting_{name}"] = value
         space_bounds(si)  # fail now, not inside a benchmark, on a space we cannot grid
         warm_up()  # once per process: no benchmarked solve pays for loading the kernels
         self._si = si
@@ -131,12 +151,6 @@ class GridPlanner(ob.Planner):
         self._pending: PendingSearch | None = None
         self.last_run: dict[str, Any] = {}
         self.run_records: list[dict[str, Any]] = []
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        if name in self._SETTING_NAMES:
-            value = parse_settings(self.SETTINGS, {name: value}, self.NAME)[name]
-            self.__dict__["_prepared"] = None  # prepared again, with the new value
-        super().__setattr__(name, value)
 
     # -- settings --------------------------------------------------------------------------------
     def settings(self) -> dict[str, Any]:
@@ -258,12 +272,12 @@ class GridPlanner(ob.Planner):
                 run["grid slices INTEGER"] = slices
                 return Status.TIMEOUT
         self._pending = None
-        result = search.result()
+        result = search.result(turns_only=True)
         self._record(run, result, grid_map, slices)
         if not result.found:
             ou.OMPL_INFORM(f"{self.NAME}: the grid holds no path")
             return Status.INFEASIBLE
-        points = path_points(grid_map, start_xy, result.waypoints, goal_xy)
+        points = path_points(grid_map, start_xy, result.path, goal_xy)
         return self._add_solution(pdef, prep, goal, points, start_yaw, goal_yaw)
 
     @staticmethod

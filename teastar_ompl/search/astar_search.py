@@ -230,22 +230,36 @@ def astar_run(
 
 
 @njit(cache=True, nogil=True)
-def extract_path(state, stride, start, goal):
+def extract_path(state, stride, start, goal, turns_only):
     """The path from ``start`` to ``goal`` as an (n, 2) array of (col, row), following the
-    parent moves back from the goal."""
+    parent moves back from the goal: every cell, or with ``turns_only`` only the start, the
+    cells where the move changes and the goal."""
     off = DROW * stride + DCOL
     n = 1
     v = goal
+    after = -1  # the move out of v (none for the goal)
     while v != start:
-        v -= off[state[v] & PARENT_MASK]
+        d = state[v] & PARENT_MASK
+        if after >= 0 and (not turns_only or d != after):
+            n += 1
+        after = d
+        v -= off[d]
+    if goal != start:
         n += 1
     out = np.empty((n, 2), dtype=np.int64)
+    k = n - 1
     v = goal
-    for k in range(n - 1, -1, -1):
-        out[k, 0] = v % stride - 1
-        out[k, 1] = v // stride - 1
-        if k > 0:
-            v -= off[state[v] & PARENT_MASK]
+    after = -1
+    while True:
+        d = state[v] & PARENT_MASK if v != start else -1
+        if after < 0 or v == start or not turns_only or d != after:
+            out[k, 0] = v % stride - 1
+            out[k, 1] = v // stride - 1
+            k -= 1
+        if v == start:
+            break
+        after = d
+        v -= off[d]
     return out
 
 
@@ -338,8 +352,9 @@ class AstarSearch:
         self.time_s += time.perf_counter() - t0
         return SearchStatus(int(status))
 
-    def result(self) -> SearchResult:
-        """The outcome; call once `step` has returned FOUND or NO_PATH."""
+    def result(self, turns_only: bool = False) -> SearchResult:
+        """The outcome; call once `step` has returned FOUND or NO_PATH. The path holds every
+        cell, or with ``turns_only`` its turning points only (what planners need)."""
         status = self.status
         if status == SearchStatus.RUNNING:
             raise RuntimeError("the search has not finished; call step() until it does")
@@ -347,7 +362,9 @@ class AstarSearch:
             return not_found(self.expansions, self.time_s)
         if self._ws.owner is not self:
             raise RuntimeError("another search has started on this grid since this one")
-        path = extract_path(self._ws.state, self.grid.stride, self._start, self._goal)
+        path = extract_path(
+            self._ws.state, self.grid.stride, self._start, self._goal, bool(turns_only)
+        )
         length = float(self._ws.g[self._goal])
         return SearchResult(True, path, length, self.expansions, self.time_s)
 

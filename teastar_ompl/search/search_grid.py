@@ -20,6 +20,7 @@ CTL_SIZE = 6
 #: Most cells a padded grid may have: the workspace holds cell indices and heap positions as
 #: int32 (4 bytes a cell each, not 8, to keep the workspace within 32 bytes a cell).
 MAX_PADDED_CELLS = 2**31 - 1
+_MAX_STAMP = 2**32 - 1  # stamps are uint32
 
 
 # Moves: 4 orthogonal first, then 4 diagonal (column step, row step; rows grow downwards).
@@ -69,7 +70,7 @@ class Workspace:
     def next_stamp(self, owner: object) -> None:
         """Start a new search owned by ``owner``; earlier searches on this workspace go stale."""
         stamp = int(self.ctl[CTL_STAMP]) + 1
-        if stamp >= np.iinfo(np.uint32).max:  # wrap-around: forget every stamp once
+        if stamp >= _MAX_STAMP:  # wrap-around: forget every stamp once
             self.stamp[:] = 0
             stamp = 1
         self.ctl[:] = 0

@@ -74,6 +74,8 @@ class TeastarSearch:
         weight: float = WEIGHT.default,
         precompute_heuristic: bool = PRECOMPUTE_HEURISTIC.default,
     ) -> None:
+        # The clock covers the checks too, as AstarSearch's does, so the two compare.
+        t0 = time.perf_counter()
         checked = kernel_settings(
             "teastar",
             {
@@ -96,7 +98,6 @@ class TeastarSearch:
         self._astar: AstarSearch | None = None
         settings = checked
 
-        t0 = time.perf_counter()
         near = math.dist(start, goal) < proximity
         t1 = time.perf_counter()
         self.phase_times["proximity"] = t1 - t0
@@ -139,8 +140,9 @@ class TeastarSearch:
         self.phase_times["astar"] += time.perf_counter() - t0
         return status
 
-    def result(self) -> TeastarResult:
-        """The outcome, once `step` has returned FOUND or NO_PATH."""
+    def result(self, turns_only: bool = False) -> TeastarResult:
+        """The outcome, once `step` has returned FOUND or NO_PATH; ``turns_only`` as for
+        `AstarSearch.result`."""
         straight = 0.0 if self.switch is None else math.dist(self.start, self.switch)
         record = {
             "mode": self.mode,
@@ -152,12 +154,14 @@ class TeastarSearch:
         if self._astar is None:
             path = np.array([self.start, self.goal], dtype=np.int64)
             return TeastarResult(True, path, straight, 0, total, **record)
-        part = self._astar.result()
+        part = self._astar.result(turns_only)
         if not part.found:
             return TeastarResult(False, part.path, math.inf, part.expansions, total, **record)
         path = part.path
         if self.mode == "switched" and self.switch != self.start:
-            path = np.concatenate([np.array([self.start], dtype=np.int64), path])
+            path = np.empty((len(part.path) + 1, 2), dtype=np.int64)
+            path[0] = self.start
+            path[1:] = part.path
         return TeastarResult(True, path, straight + part.length, part.expansions, total, **record)
 
 
