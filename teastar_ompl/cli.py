@@ -294,6 +294,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         seed=args.seed,
         workers=args.workers or 1,
         scheduler=args.scheduler,
+        space=args.space,
         progress=not args.quiet,
     )
     for case, error in outcome.failed.items():

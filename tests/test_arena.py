@@ -12,13 +12,13 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
 from teastar_ompl.bench.planner_sets import load_planner_set
 from teastar_ompl.bench.problems import load_problem
 from teastar_ompl.bench.runner import run_bench
 from teastar_ompl.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = Path("/usr/bin/chromium")
 MAP = "type octile\nheight 8\nwidth 8\nmap\n" + "\n".join(
     ["........"] * 3 + ["..@@@..."] + ["........"] * 4

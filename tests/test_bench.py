@@ -6,16 +6,15 @@ Real OMPL, SQLite and files, on a 24 x 24 map with 2-3 runs of at most half a se
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import shutil
-import sqlite3
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from conftest import DATA, ROOT, rows
 
 from teastar_ompl.bench.backends import execute
 from teastar_ompl.bench.database import read_runs
@@ -31,8 +30,6 @@ from teastar_ompl.cli import main
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.planners import TEAstar, registry
 
-DATA = Path(__file__).parent / "data" / "movingai"
-ROOT = Path(__file__).resolve().parents[1]
 SIZE = 24
 PLANNERS = """
 name = "tiny"
@@ -71,11 +68,6 @@ def write_planners(folder: Path, text: str = PLANNERS) -> Path:
     path = folder / "tiny-set.toml"
     path.write_text(text)
     return path
-
-
-def rows(db: Path, sql: str) -> list[tuple]:
-    with contextlib.closing(sqlite3.connect(db)) as conn:
-        return conn.execute(sql).fetchall()
 
 
 def shape(db: Path) -> dict:

@@ -5,14 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from conftest import DATA, ROOT
 
 from teastar_ompl.bench.planner_sets import load_planner_set
 from teastar_ompl.bench.problems import load_problem
 from teastar_ompl.bundled import resolve
 from teastar_ompl.errors import BenchFileError
-
-ROOT = Path(__file__).parent.parent
-DATA = Path(__file__).parent / "data" / "movingai"
 
 
 def write(tmp_path: Path, name: str, text: str) -> Path:

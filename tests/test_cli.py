@@ -12,12 +12,12 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+from conftest import DATA
 
 from teastar_ompl.cli import main
 from teastar_ompl.maps import GridMap
 from teastar_ompl.search import SearchGrid, line_clear
 
-DATA = Path(__file__).parent / "data" / "movingai"
 ARENA2 = DATA / "arena2.map"
 
 

@@ -12,14 +12,13 @@ import cv2
 import numpy as np
 import pytest
 import shapely
+from conftest import DATA
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from teastar_ompl.errors import MapError, TeastarError
 from teastar_ompl.maps import GridMap, load_map
-
-DATA = Path(__file__).parent / "data" / "movingai"
 
 
 def write_image(path: Path, pixels: np.ndarray) -> Path:

@@ -14,11 +14,11 @@ from pathlib import Path
 
 import nbformat
 import pytest
+from conftest import ROOT
 from nbclient import NotebookClient
 
 import teastar_ompl
 
-ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 # The kernel imports the same teastar_ompl as the tests (a checkout or an installed package).
 PACKAGE_PARENT = Path(teastar_ompl.__file__).resolve().parents[1]

@@ -6,7 +6,6 @@ from __future__ import annotations
 import contextlib
 import gc
 import io
-import sqlite3
 import subprocess
 import sys
 from collections.abc import Sequence
@@ -17,6 +16,7 @@ import ompl.geometric as og
 import ompl.tools as ot
 import ompl.util as ou
 import pytest
+from conftest import DATA, rows
 
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps import GridMap, read_scenarios
@@ -25,7 +25,6 @@ from teastar_ompl.planners.benchmark_extras import record_extras
 
 ou.setLogLevel(ou.LOG_NONE)
 
-DATA = Path(__file__).parent / "data" / "movingai"
 ARENA = GridMap.load(DATA / "arena2.map")
 SCENARIO = read_scenarios(DATA / "arena2.map.scen")[600]
 RUNS = 3
@@ -82,11 +81,6 @@ def benchmark_db(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list, 
     del planners
     gc.collect()
     return to_database(log), recorded, list(zip(names, runs, strict=True))
-
-
-def rows(db: Path, sql: str) -> list[tuple]:
-    with contextlib.closing(sqlite3.connect(db)) as conn:
-        return conn.execute(sql).fetchall()
 
 
 def test_database_has_every_run(benchmark_db: tuple) -> None:

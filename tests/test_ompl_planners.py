@@ -17,6 +17,7 @@ import ompl.base as ob
 import ompl.geometric as og
 import ompl.util as ou
 import pytest
+from conftest import DATA
 
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps import GridMap, read_scenarios
@@ -33,7 +34,6 @@ from teastar_ompl.search import DEFAULT_PROXIMITY
 
 ou.setLogLevel(ou.LOG_NONE)
 
-DATA = Path(__file__).parent / "data" / "movingai"
 ARENA = GridMap.load(DATA / "arena2.map")
 ARENA_SCENARIOS = read_scenarios(DATA / "arena2.map.scen")
 S = ob.PlannerStatus

@@ -3,19 +3,17 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 import shapely.geometry
+from conftest import MAPS
 
 from teastar_ompl.bench.problems import load_problem
 from teastar_ompl.maps import GridMap
 from teastar_ompl.planning import query_cell, search_grid
 from teastar_ompl.search import astar, line_clear
-
-MAPS = Path(__file__).parent.parent / "maps"
 
 
 @pytest.fixture(scope="module")

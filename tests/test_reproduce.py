@@ -10,8 +10,6 @@ import pytest
 
 from teastar_ompl.cli import main
 
-ROOT = Path(__file__).parent.parent
-
 
 def test_reproduce_writes_table_2_and_figures(tmp_path: Path, capsys) -> None:
     assert main(["reproduce", "--out", str(tmp_path), "--runs", "2"]) == 0

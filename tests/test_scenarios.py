@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import DATA
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -14,7 +15,6 @@ from teastar_ompl.errors import ScenarioError
 from teastar_ompl.maps import GridMap, Scenario, load_map, read_scenarios
 from teastar_ompl.maps.scenarios import check_scenarios, find_scenario_map, sample_scenarios
 
-DATA = Path(__file__).parent / "data" / "movingai"
 ARENA = DATA / "arena2.map.scen"
 RANDOM = DATA / "random512-10-0.map.scen"
 

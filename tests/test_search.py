@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import itertools
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 import shapely
+from conftest import DATA
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.sparse import coo_matrix
@@ -29,8 +29,6 @@ from teastar_ompl.search import (
     teastar,
 )
 from teastar_ompl.search.result import polyline_length, turning_points
-
-DATA = Path(__file__).parent / "data" / "movingai"
 
 
 # -- oracles ------------------------------------------------------------------------------------

@@ -57,6 +57,7 @@ class ExperimentTask:
     memory_limit: float
     base_seed: int
     seed: int
+    space: str = "rv2"
 
     @property
     def total_runs(self) -> int:
@@ -114,6 +115,7 @@ def _parameters(task: ExperimentTask) -> list[tuple[str, str, str]]:
         ("experiment_seed", "INTEGER", str(task.seed)),
         ("base_seed", "INTEGER", str(task.base_seed)),
         ("planner_set", "VARCHAR(512)", task.planner_set),
+        ("state_space", "VARCHAR(16)", task.space),
     ]
     for key, value in case.extra.items():
         if isinstance(value, bool):
@@ -215,14 +217,16 @@ def run_experiment(
     from teastar_ompl.planners import make_setup, set_query
     from teastar_ompl.planners.benchmark_extras import record_extras
     from teastar_ompl.planners.registry import make_planner
+    from teastar_ompl.planners.space import Plane
     from teastar_ompl.planners.validity import CheckClock, watch_checks
 
     with _EXPERIMENT_LOCK:
         t0 = time.perf_counter()
         _set_seed(task.seed)  # before the setup and planners make their RNGs
-        ss = make_setup(grid_map)
+        ss = make_setup(grid_map, space=task.space)
         set_query(ss, task.case.start, task.case.goal)
         si = ss.getSpaceInformation()
+        plane = Plane.of(si.getStateSpace())
         clock = CheckClock()
         watch_checks(si, clock)
         bench = ot.Benchmark(ss, task.case.name)
@@ -254,7 +258,7 @@ def run_experiment(
                 pdef = planner.getProblemDefinition()
                 if pdef is not None and pdef.hasExactSolution():
                     path = pdef.getSolutionPath()
-                    points = [[float(s[0]), float(s[1])] for s in path.getStates()]
+                    points = [list(plane.xy(s)) for s in path.getStates()]
                     solved[label].append(
                         {"run": run, "length": float(path.length()), "path": points}
                     )

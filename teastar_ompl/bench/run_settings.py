@@ -45,8 +45,15 @@ SEED = Setting("seed", None, "base random seed (default: random, recorded)", int
 SAMPLE = Setting(
     "sample", None, ".scen: K scenarios spread over its buckets", int, low=1, high=1_000_000
 )
+SPACE = Setting(
+    "space",
+    "rv2",
+    "state space: rv2 (points in the plane) or se2 (a mobile robot's x, y and heading)",
+    str,
+    choices=("rv2", "se2"),
+)
 #: The ``teastar bench`` options, in ``--help`` order.
-BENCH_OPTIONS = (RUNS, TIME_LIMIT, WORKERS, SEED, SAMPLE)
+BENCH_OPTIONS = (RUNS, TIME_LIMIT, WORKERS, SEED, SAMPLE, SPACE)
 
 
 @dataclass(frozen=True)
@@ -56,6 +63,7 @@ class BenchSettings:
     runs: int
     time_limit: float
     seed: int
+    space: str = SPACE.default
     memory_limit: float = DEFAULT_MEMORY_MB
 
 
@@ -69,6 +77,7 @@ def config(problem: Problem, planner_set: PlannerSet, s: BenchSettings) -> dict[
         "planners": [asdict(spec) for spec in planner_set.planners],
         "runs": s.runs,
         "time_limit": s.time_limit,
+        "space": s.space,
         "memory_limit": s.memory_limit,
         "seed": s.seed,
     }
@@ -81,6 +90,7 @@ def resolve_settings(
     runs: int | None,
     time_limit: float | None,
     seed: int | None,
+    space: str | None = None,
 ) -> tuple[BenchSettings, dict[str, Any] | None]:
     """The settings of a run into ``out``: those asked for, else the folder's (a resume),
     else the problem's defaults and a fresh random seed. Raises TeastarError (naming
@@ -96,6 +106,7 @@ def resolve_settings(
             time_limit if time_limit is not None else before.get("time_limit", problem.time_limit)
         ),
         seed=seed if seed is not None else before.get("seed", secrets.randbits(31)),
+        space=SPACE.parse(space, "--space") if space else before.get("space", SPACE.default),
     )
     if manifest:
         now = config(problem, planner_set, settings)
@@ -115,6 +126,7 @@ __all__ = [
     "RUNS",
     "SAMPLE",
     "SEED",
+    "SPACE",
     "TIME_LIMIT",
     "WORKERS",
     "BenchSettings",

@@ -67,14 +67,16 @@ def run_bench(
     seed: int | None = None,
     workers: int = 1,
     scheduler: str | None = None,
+    space: str | None = None,
     progress: bool = True,
     stream: TextIO | None = None,
 ) -> BenchOutcome:
     """Run every unfinished case of ``problem`` with ``planner_set`` into ``out`` (logs,
     ``run.json``), then merge all finished logs into ``out/benchmark.db``.
 
-    ``runs``, ``time_limit`` and ``seed`` default to the folder's earlier run, else to the
-    problem's values and a random seed. Raises TeastarError for bad settings, a folder
+    ``runs``, ``time_limit``, ``seed`` and ``space`` (``"rv2"`` or ``"se2"``) default to the
+    folder's earlier run, else to the problem's values, a random seed and the plane.
+    Raises TeastarError for bad settings, a folder
     holding another run, or one another run is writing into, before any experiment starts.
     An interrupted run (Ctrl-C, SIGTERM) keeps what finished; a rerun resumes.
     """
@@ -86,7 +88,9 @@ def run_bench(
     out = Path(out)
     planners = len(planner_set.planners)
     with folder.locked(out):
-        settings, manifest = resolve_settings(out, problem, planner_set, runs, time_limit, seed)
+        settings, manifest = resolve_settings(
+            out, problem, planner_set, runs, time_limit, seed, space
+        )
         manifest = manifest or {"format": 1, "experiments": {}, "invocations": []}
         manifest["config"] = config(problem, planner_set, settings)
         entries: dict[str, Any] = manifest.setdefault("experiments", {})
@@ -165,6 +169,7 @@ def _tasks(
                 memory_limit=settings.memory_limit,
                 base_seed=settings.seed,
                 seed=experiment_seed(settings.seed, case.name),
+                space=settings.space,
             )
         )
     return tasks
