@@ -3,7 +3,7 @@
 A problem is a TOML file (``maps/*.toml``)::
 
     name = "paper"                 # optional; default: the file's stem
-    map = "paper-arena.yaml"       # relative to the TOML file
+    map = "paper-arena.yaml"       # relative to the TOML file, else a bundled map's name
     runs = 10                      # default runs per planner and case
     time_limit = 5.0               # default seconds per run
     [map_options]                  # passed to GridMap.load (cell_size, threshold, ...)
@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from teastar_ompl import bundled
 from teastar_ompl.errors import BenchFileError, QueryError
 from teastar_ompl.files import read_toml
 from teastar_ompl.maps.grid_map import GridMap
@@ -91,8 +92,12 @@ def _toml_problem(path: Path) -> Problem:
     if not isinstance(doc.get("map"), str):
         raise BenchFileError(f"{path}: missing 'map' (the map file, relative to this file)")
     map_path = (path.parent / doc["map"]).resolve()
+    if not map_path.is_file():  # else a bundled map of that name ("paper-arena")
+        map_path = bundled.resolve(doc["map"], "maps", suffix=".yaml").resolve()
     if not map_path.is_file():
-        raise BenchFileError(f"{path}: map {doc['map']!r} not found ({map_path})")
+        raise BenchFileError(
+            f"{path}: map {doc['map']!r} not found ({path.parent / doc['map']}, nor bundled)"
+        )
     options = doc.get("map_options", {})
     if not isinstance(options, dict):
         raise BenchFileError(f"{path}: [map_options] must be a table")
