@@ -8,6 +8,7 @@ planners' own clocks, and ranks TEA* and grid A* as their kernels rank them.
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
 from pathlib import Path
@@ -147,7 +148,7 @@ def test_se2_paths_follow_their_segments() -> None:
         poses = [(s.getX(), s.getY(), s.getYaw()) for s in path.getStates()]
         assert poses[0] == (5.0, 5.0, 0.3) and poses[-1] == (90.0, 90.0, -1.0)
         # between two different positions the robot drives straight ahead
-        for (x0, y0, a0), (x1, y1, a1) in zip(poses, poses[1:], strict=False):
+        for (x0, y0, a0), (x1, y1, a1) in itertools.pairwise(poses):
             if (x0, y0) != (x1, y1):
                 heading = math.atan2(y1 - y0, x1 - x0)
                 assert a0 == pytest.approx(heading) and a1 == pytest.approx(heading)
