@@ -28,7 +28,7 @@ from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.text import Annotation
+from matplotlib.text import Annotation, Text
 from matplotlib.transforms import Affine2D, Bbox
 
 from teastar_ompl.files import write_atomically
@@ -43,14 +43,15 @@ INFLATION_COLOR = "#fdd49e"
 #: Line width of a path (points) and the distance between paths drawn side by side.
 PATH_WIDTH = 1.6
 PATH_SPACING = PATH_WIDTH + 0.8
+_RAMP = 2.5 * PATH_SPACING  # how far along its path a line drawn aside rejoins it
 
 #: The view's margin around the known part of a map: this share of its larger side, and at
 #: least this many cells.
 VIEW_MARGIN = 0.05
 VIEW_MARGIN_CELLS = 3
 
-#: Where a goal's text may go: offset (points) from the goal and the text's alignment, in the
-#: order preferred.
+#: Where a goal's text may go: the direction of its offset from the goal (points) and the
+#: text's alignment, in the order preferred; each also at `_LABEL_REACH` times the distance.
 _LABEL_SPOTS = (
     (7.0, -5.0, "left", "top"),
     (7.0, 5.0, "left", "bottom"),
@@ -61,6 +62,8 @@ _LABEL_SPOTS = (
     (8.0, 0.0, "left", "center"),
     (-8.0, 0.0, "right", "center"),
 )
+_LABEL_REACH = (1.0, 2.5, 4.5)
+_LEADER_FROM = 12.0  # a text further from its goal than this (points) gets a line to it
 _LABEL_FONTSIZE = 7
 _LABEL_PAD = 0.3  # the text box's padding, in font sizes
 
@@ -200,6 +203,26 @@ def offset_polyline(points: Any, distance: Any) -> np.ndarray:
     return np.array(out)
 
 
+def _ramped(
+    points: np.ndarray, distance: np.ndarray, reach: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The polyline with a point added on each segment between a moved and an unmoved point,
+    ``reach`` (at most half the segment) from the moved one and unmoved: a line drawn
+    aside rejoins its path there, not along the whole segment."""
+    out_p, out_d = [points[0]], [distance[0]]
+    for k in range(1, len(points)):
+        a, b = points[k - 1], points[k]
+        da, db = distance[k - 1], distance[k]
+        length = math.hypot(*(b - a))
+        if (da == 0.0) != (db == 0.0) and length > 0.0:
+            r = min(reach, length / 2)
+            out_p.append(a + (b - a) * (r / length if da else 1.0 - r / length))
+            out_d.append(0.0)
+        out_p.append(b)
+        out_d.append(db)
+    return np.array(out_p), np.array(out_d)
+
+
 def _densify(points: Any, step: float, limit: int = 100_000) -> tuple[np.ndarray, np.ndarray]:
     """The polyline's points at most ``step`` apart (at most about ``limit`` of them), and
     the segment each lies on (the last point: on the last segment)."""
@@ -217,16 +240,21 @@ def _densify(points: Any, step: float, limit: int = 100_000) -> tuple[np.ndarray
 
 
 def overlap_offsets(
-    paths: Sequence[Any], tolerance: float, min_shared: int = 5
+    paths: Sequence[Any],
+    tolerance: float,
+    min_shared: int = 5,
+    grid_map: GridMap | None = None,
 ) -> list[np.ndarray]:
-    """Per path, per point, its side-by-side slot (0, 1, -1, 2, ...; multiply by the spacing)
-    so that paths running within ``tolerance`` of each other are drawn apart.
+    """Per path, per point, its side-by-side slot (0, 1, -1, 2, ...; the line is drawn that
+    many ``tolerance`` to its left) so that paths running within ``tolerance`` of each other
+    are drawn apart.
 
     Two paths overlap when they pass through ``min_shared`` or more of the same squares of
-    side ``tolerance``; overlapping paths get different slots, and a path is moved by its
-    slot only along its segments that mostly run through squares of the paths it overlaps
-    (its first and last points stay where they are), so a path that shares nothing is drawn
-    exactly where it is.
+    side ``tolerance``; overlapping paths get different slots, the nearest to 0 free (of
+    +k and -k, the side whose line falls on fewer obstacle cells of ``grid_map``). A path
+    is moved only along its segments that mostly run through squares of the paths it
+    overlaps (its first and last points stay where they are), so a path that shares
+    nothing is drawn exactly where it is.
     """
     arrays = [np.asarray(p, dtype=float).reshape(-1, 2) for p in paths]
     samples, keys = [], []
@@ -242,26 +270,34 @@ def overlap_offsets(
         for j in range(i):
             shared = len(np.intersect1d(keys[i], keys[j], assume_unique=True)) >= min_shared
             overlaps[i][j] = overlaps[j][i] = shared
+    moved = []  # per path, per point: whether it is moved by the path's slot
+    for i, p in enumerate(arrays):
+        mask = np.zeros(len(p))
+        others = [keys[j] for j in range(n) if overlaps[i][j]]
+        if others and len(p) > 2:
+            sample_keys, seg = samples[i]
+            near = np.isin(sample_keys, np.concatenate(others))
+            count = np.bincount(seg, minlength=len(p) - 1)
+            hits = np.bincount(seg, weights=near, minlength=len(p) - 1)
+            shared_seg = hits >= 0.5 * count
+            mask[1:-1] = shared_seg[:-1] | shared_seg[1:]
+        moved.append(mask)
     slots: list[int] = []
     for i in range(n):
         taken = {slots[j] for j in range(i) if overlaps[i][j]}
         k = 0
         while k in taken:
             k = -k if k > 0 else 1 - k  # 0, 1, -1, 2, -2, ...
+        if k and -k not in taken and grid_map is not None and moved[i].any():
+
+            def blocked(slot: int, i: int = i) -> float:
+                line = offset_polyline(arrays[i], moved[i] * slot * tolerance)
+                return _blocked_share(grid_map, _densify(line, tolerance / 2)[0])[0]
+
+            if blocked(-k) < blocked(k):
+                k = -k
         slots.append(k)
-    offsets = []
-    for i, p in enumerate(arrays):
-        out = np.zeros(len(p))
-        others = [keys[j] for j in range(n) if overlaps[i][j]]
-        if slots[i] and others and len(p) > 2:
-            sample_keys, seg = samples[i]
-            near = np.isin(sample_keys, np.concatenate(others))
-            count = np.bincount(seg, minlength=len(p) - 1)
-            hits = np.bincount(seg, weights=near, minlength=len(p) - 1)
-            moved = hits >= 0.5 * count  # per segment
-            out[1:-1] = slots[i] * (moved[:-1] | moved[1:])
-        offsets.append(out)
-    return offsets
+    return [slot * mask for slot, mask in zip(slots, moved, strict=True)]
 
 
 def _points_per_unit(ax: Axes) -> float:
@@ -289,8 +325,11 @@ def draw_path(
     path = np.asarray(path, dtype=float).reshape(-1, 2)
     if len(path) == 0:
         return None
-    offset = np.asarray(offset, dtype=float)
-    line = offset_polyline(path, offset / _points_per_unit(ax)) if offset.any() else path
+    offset = np.broadcast_to(np.asarray(offset, dtype=float), (len(path),))
+    line = path
+    if offset.any():
+        per_point = _points_per_unit(ax)
+        line = offset_polyline(*_ramped(path, offset / per_point, _RAMP / per_point))
     ax.plot(line[:, 0], line[:, 1], "-", color=color, lw=PATH_WIDTH, label=label, zorder=3)
     ax.plot(*path[0], "o", color=color, ms=5, zorder=4)
     ax.plot(*path[-1], "*", color=color, ms=9, zorder=4)
@@ -300,7 +339,7 @@ def draw_path(
     if not text:
         return None
     dx, dy, ha, va = _LABEL_SPOTS[0]
-    return ax.annotate(
+    note = ax.annotate(
         text,
         tuple(path[-1]),
         textcoords="offset points",
@@ -312,7 +351,11 @@ def draw_path(
         color=color,
         zorder=5,
         bbox={"boxstyle": f"round,pad={_LABEL_PAD}", "fc": "white", "ec": color, "lw": 0.8},
+        arrowprops={"arrowstyle": "-", "color": color, "lw": 0.7, "shrinkA": 0, "shrinkB": 5},
     )
+    assert note.arrow_patch is not None
+    note.arrow_patch.set_visible(False)  # shown by place_labels for a text set far off
+    return note
 
 
 def label_text(time_s: float, length: float) -> str:
@@ -359,9 +402,10 @@ def place_labels(
     paths: Sequence[Any] = (),
     markers: Any = None,
 ) -> None:
-    """Move each goal text (made by `draw_path`) to the spot beside its goal where it covers
+    """Move each goal text (made by `draw_path`) to the spot near its goal where it covers
     the least: other texts, ``markers`` ((n, 2) world points), ``paths`` and the map's
-    obstacles, in that order of weight; a spot that would leave the axes is shifted inside.
+    obstacles, in that order of weight, preferring spots close to the goal (a text set
+    further off gets a thin line to it); a spot that would leave the axes is shifted inside.
     Call it once the view and the figure's size are set."""
     if not labels:
         return
@@ -378,14 +422,15 @@ def place_labels(
     pad = (_LABEL_PAD * _LABEL_FONTSIZE + 1.0) * px
     inset = 2.0
     placed: list[Bbox] = []
+    spots = [
+        (reach, rank, dx * reach, dy * reach, ha, va)
+        for reach in _LABEL_REACH
+        for rank, (dx, dy, ha, va) in enumerate(_LABEL_SPOTS)
+    ]
     for ann in labels:
         best: tuple[float, float, float, str, str] | None = None
-        for rank, (dx, dy, ha, va) in enumerate(_LABEL_SPOTS):
-            ann.set_horizontalalignment(ha)
-            ann.set_verticalalignment(va)
-            ann.xyann = (dx, dy)
-            box = ann.get_window_extent(renderer).padded(pad)
-            sx = sy = 0.0
+        for reach, rank, dx, dy, ha, va in spots:
+            box = _text_box(ann, renderer, (dx, dy), ha, va).padded(pad)
             if box.width <= frame.width - 2 * inset:
                 sx = max(0.0, frame.x0 + inset - box.x0) + min(0.0, frame.x1 - inset - box.x1)
             else:
@@ -395,7 +440,8 @@ def place_labels(
             else:
                 sy = frame.y1 - inset - box.y1
             box = box.translated(sx, sy)
-            score = 0.5 * rank + 0.3 * math.hypot(sx, sy)
+            far = (reach - 1.0) * math.hypot(dx, dy) / reach + math.hypot(sx, sy) / px
+            score = 0.5 * rank + 0.4 * far
             area = max(box.width * box.height, 1.0)
             for other in placed:
                 w = min(box.x1, other.x1) - max(box.x0, other.x0)
@@ -412,10 +458,21 @@ def place_labels(
                 best = (score, dx + sx / px, dy + sy / px, ha, va)
         assert best is not None
         _, dx, dy, ha, va = best
-        ann.set_horizontalalignment(ha)
-        ann.set_verticalalignment(va)
-        ann.xyann = (dx, dy)
-        placed.append(ann.get_window_extent(renderer).padded(pad))
+        placed.append(_text_box(ann, renderer, (dx, dy), ha, va).padded(pad))
+        if ann.arrow_patch is not None:
+            ann.arrow_patch.set_visible(math.hypot(dx, dy) > _LEADER_FROM)
+
+
+def _text_box(
+    ann: Annotation, renderer: Any, offset: tuple[float, float], ha: str, va: str
+) -> Bbox:
+    """Where ``ann``'s text (without its box's padding, or a line to its point) lies in
+    display units once set at ``offset`` points with alignment ``ha``, ``va``."""
+    ann.set_horizontalalignment(ha)
+    ann.set_verticalalignment(va)
+    ann.xyann = offset
+    ann.update_positions(renderer)
+    return Text.get_window_extent(ann, renderer)
 
 
 def _inside(points: np.ndarray, box: Bbox) -> int:
@@ -502,7 +559,7 @@ def paths_figure(
     colors = path_colors(n)
     offsets = [np.zeros(len(p)) for p in arrays]
     if separate and n > 1:
-        offsets = overlap_offsets(arrays, PATH_SPACING / _points_per_unit(ax))
+        offsets = overlap_offsets(arrays, PATH_SPACING / _points_per_unit(ax), grid_map=grid_map)
     notes, messages, handles = [], [], []
     for i, path in enumerate(arrays):
         color = colors[i]

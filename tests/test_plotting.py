@@ -13,6 +13,7 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
+from matplotlib.text import Text
 from PIL import Image
 
 from teastar_ompl.bench.database import RunRow
@@ -284,9 +285,10 @@ def test_paper_cases_are_drawn_apart_with_texts_inside(tmp_path: Path) -> None:
     save_figure(fig, tmp_path / "figure3.png")
     ax = fig.axes[0]
     frame = ax.get_window_extent(renderer(fig))
-    boxes = [
-        t.get_window_extent(renderer(fig)) for t in ax.texts if t.get_text().startswith("case")
-    ]
+    notes = [t for t in ax.texts if t.get_text().startswith("case")]
+    for t in notes:  # where they are at the figure's own dpi (the file's is another)
+        t.update_positions(renderer(fig))
+    boxes = [Text.get_window_extent(t, renderer(fig)) for t in notes]  # the texts, no leaders
     assert len(boxes) == 6
     for box in boxes:  # inside the axes, and on no other text
         assert frame.x0 <= box.x0 and box.x1 <= frame.x1, (box, frame)
