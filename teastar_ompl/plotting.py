@@ -428,9 +428,14 @@ def place_labels(
         for rank, (dx, dy, ha, va) in enumerate(_LABEL_SPOTS)
     ]
     for ann in labels:
+        # The text's size, measured once; where it lies at each spot follows from it.
+        size = _text_box(ann, renderer, _LABEL_SPOTS[0][:2], "left", "bottom")
+        goal = ax.transData.transform(ann.xy)
         best: tuple[float, float, float, str, str] | None = None
         for reach, rank, dx, dy, ha, va in spots:
-            box = _text_box(ann, renderer, (dx, dy), ha, va).padded(pad)
+            x = goal[0] + dx * px - {"left": 0.0, "center": 0.5, "right": 1.0}[ha] * size.width
+            y = goal[1] + dy * px - {"bottom": 0.0, "center": 0.5, "top": 1.0}[va] * size.height
+            box = Bbox.from_bounds(x, y, size.width, size.height).padded(pad)
             if box.width <= frame.width - 2 * inset:
                 sx = max(0.0, frame.x0 + inset - box.x0) + min(0.0, frame.x1 - inset - box.x1)
             else:
