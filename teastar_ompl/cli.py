@@ -102,9 +102,20 @@ def _json(record: dict[str, Any]) -> str:
     return json.dumps(clean(record), allow_nan=False)
 
 
+def _output_file(path: Path | None, option: str) -> Path | None:
+    """An output file named on the command line, checked before any work: in a folder that
+    exists (a typo should not make folders), and not a folder itself."""
+    if path is None:
+        return None
+    if not path.parent.is_dir():
+        raise TeastarError(f"{option} {path}: no such folder {path.parent}")
+    if path.is_dir():
+        raise TeastarError(f"{option} {path}: is a folder")
+    return path
+
+
 def _plot_target(path: Path | None) -> Path | None:
-    """``--plot``'s file, checked before any work: a known picture format by its extension,
-    in a folder that exists."""
+    """``--plot``'s file: `_output_file`, with a picture format its extension names."""
     if path is None:
         return None
     fmt = path.suffix.lower().lstrip(".")
@@ -113,9 +124,7 @@ def _plot_target(path: Path | None) -> Path | None:
             f"--plot {path}: unknown picture format {path.suffix or '(none)'!r}; "
             f"use one of {', '.join('.' + f for f in PLOT_FORMATS)}"
         )
-    if not path.parent.is_dir():
-        raise TeastarError(f"--plot {path}: no such folder {path.parent}")
-    return path
+    return _output_file(path, "--plot")
 
 
 # -- teastar plan ---------------------------------------------------------------------------------
@@ -216,6 +225,7 @@ def _cmd_scen(args: argparse.Namespace) -> int:
     from teastar_ompl.search import warm_up
 
     settings = _kernel_settings(args)
+    paths_file = _output_file(args.paths, "--paths")
     scenarios = read_scenarios(args.scen)
     map_path = Path(args.map) if args.map else find_scenario_map(args.scen, scenarios)
     grid_map = GridMap.load(map_path)
@@ -223,8 +233,8 @@ def _cmd_scen(args: argparse.Namespace) -> int:
     warm_up()
     summary, runs = run_scenarios(grid_map, scenarios, args.planner, **settings)
     summary = {"planner": args.planner, "scen": str(args.scen), "map": str(map_path), **summary}
-    if args.paths:
-        write_atomically(args.paths, lambda tmp: write_paths(tmp, runs))
+    if paths_file:
+        write_atomically(paths_file, lambda tmp: write_paths(tmp, runs))
     if args.json:
         print(_json(summary))
     else:

@@ -52,8 +52,13 @@ def write_atomically(path: str | Path, write: Callable[[Path], Any]) -> Path:
     it private to its owner).
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(
+            dir=path.parent, prefix=temporary_prefix(path), suffix=path.suffix
+        )
+    except OSError as exc:
+        raise _naming(exc, path) from None
     os.close(fd)
     try:
         write(Path(tmp))
@@ -61,11 +66,23 @@ def write_atomically(path: str | Path, write: Callable[[Path], Any]) -> Path:
             os.fsync(f.fileno())
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(exc, OSError):  # a full disk: say which file could not be written
+            raise _naming(exc, path) from None
         raise
     _fsync_dir(path.parent)
     return path
+
+
+def temporary_prefix(path: Path) -> str:
+    """How the temporary files `write_atomically` makes beside ``path`` begin."""
+    return f".{path.name}."
+
+
+def _naming(exc: OSError, path: Path) -> OSError:
+    """``exc`` with ``path`` as its file name (a temporary file's name says nothing)."""
+    return OSError(exc.errno, exc.strerror or str(exc), str(path))
 
 
 def write_text_atomically(path: str | Path, text: str) -> Path:

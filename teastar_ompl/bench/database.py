@@ -44,7 +44,10 @@ def build_database(logs: Sequence[Path], db: Path) -> Path:
             ot.readBenchmarkLog(str(tmp), [str(log) for log in logs], False)
             ot.computeViews(str(tmp), False)
 
-    return write_atomically(db, write)
+    try:
+        return write_atomically(db, write)
+    except sqlite3.Error as exc:  # "database or disk is full", a locked file ...
+        raise TeastarError(f"{db}: cannot write the database: {exc}") from None
 
 
 @dataclass(frozen=True)

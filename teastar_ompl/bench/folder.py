@@ -122,6 +122,22 @@ def inside(out: Path, relative: Any) -> Path | None:
     return path if path.is_relative_to(root) and path != root else None
 
 
+def remove_temporaries(out: Path) -> list[Path]:
+    """Delete what killed runs left half-written: `write_atomically`'s temporary files
+    (``.<name>.<random><suffix>``) beside the database, the manifest and the logs. Call it
+    holding the folder's lock, when no other run can be writing them."""
+    removed = []
+    for folder in (out, out / LOGS):
+        if not folder.is_dir():
+            continue
+        for path in folder.iterdir():
+            name = path.name
+            if name.startswith(".") and "." in name[1:] and path.is_file():
+                path.unlink(missing_ok=True)
+                removed.append(path)
+    return removed
+
+
 def read_paths(out: str | Path, case: str) -> dict[str, dict[str, Any]]:
     """Each planner's median-length path of ``case`` (label -> run, length, path), as the
     experiment kept it; empty when there is none."""
@@ -185,5 +201,6 @@ __all__ = [
     "paths_path",
     "read_manifest",
     "read_paths",
+    "remove_temporaries",
     "write_manifest",
 ]

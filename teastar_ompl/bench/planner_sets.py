@@ -62,6 +62,9 @@ def load_planner_set(path: str | Path, check: bool = True) -> PlannerSet:
         if not isinstance(spec, dict) or not isinstance(spec.get("type"), str):
             raise BenchFileError(f'{path}: planner {label!r} needs type = "<registry name>"')
         settings = {k: v for k, v in spec.items() if k != "type"}
+        for key, value in settings.items():  # they reach the log's planner settings too
+            if isinstance(value, str):
+                text(value, f"{path}: planner {label!r}: {key}", BenchFileError)
         specs.append(PlannerSpec(label, spec["type"], settings))
     name = text(str(doc.get("name", path.stem)), f"{path}: name", BenchFileError)
     planner_set = PlannerSet(name, path, tuple(specs))

@@ -88,6 +88,7 @@ def run_bench(
     out = Path(out)
     planners = len(planner_set.planners)
     with folder.locked(out):
+        folder.remove_temporaries(out)  # left by a killed run
         settings, manifest = resolve_settings(
             out, problem, planner_set, runs, time_limit, seed, space
         )

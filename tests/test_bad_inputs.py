@@ -1,0 +1,461 @@
+"""Bad input, every kind a user can give: one line on stderr and exit code 2 from the command,
+a `TeastarError` from the Python API; never a traceback or a hang, and nothing half-written.
+
+Each case builds its inputs in a fresh folder; after the command fails, the folder holds the
+inputs and nothing else (no output, no temporary file).
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+from conftest import DATA, ROS_MAPS
+
+from teastar_ompl import planning
+from teastar_ompl.cli import main
+from teastar_ompl.errors import TeastarError
+from teastar_ompl.maps import GridMap
+from teastar_ompl.planners import TEAstar, make_setup, set_query
+from teastar_ompl.planners.registry import make_planner
+from teastar_ompl.search import SearchGrid, astar, teastar
+from teastar_ompl.search.settings import kernel_settings
+
+ARENA2 = DATA / "arena2.map"
+SCEN = DATA / "arena2.map.scen"
+TURTLEBOT = ROS_MAPS / "turtlebot3_world.yaml"
+GOOD_PLANNERS = '[planners.TEAstar]\ntype = "TEAstar"\n'
+GOOD_PROBLEM = (
+    'map = "m.png"\n[cases.a]\nstart = [1.5, 1.5]\ngoal = [6.5, 6.5]\n'  # on an 8 x 8 image
+)
+
+
+def image(folder: Path, name: str = "m.png") -> Path:
+    path = folder / name
+    cv2.imwrite(str(path), np.full((8, 8), 255, np.uint8))
+    return path
+
+
+def text(folder: Path, name: str, body: str) -> Path:
+    path = folder / name
+    path.write_text(body)
+    return path
+
+
+def problem(folder: Path, body: str) -> Path:
+    image(folder)
+    return text(folder, "p.toml", body)
+
+
+def planners(folder: Path, body: str) -> Path:
+    return text(folder, "s.toml", body)
+
+
+def plan(path: str | Path, *more: str, start: str = "1.5,1.5", goal: str = "6.5,6.5") -> list:
+    return ["plan", str(path), "--start", start, "--goal", goal, *more]
+
+
+def bench(folder: Path, problem_body: str = GOOD_PROBLEM, planner_body: str = GOOD_PLANNERS,
+          *more: str) -> list:  # fmt: skip
+    return [
+        "bench",
+        str(problem(folder, problem_body)),
+        "--planners",
+        str(planners(folder, planner_body)),
+        "--out",
+        str(folder / "out"),
+        "--no-plots",
+        "--quiet",
+        *more,
+    ]
+
+
+def nested_geojson(folder: Path) -> Path:
+    """A feature whose geometry is a feature whose geometry is ... 3000 levels deep."""
+    polygon = '{"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 0]]]}'
+    nested = '{"type": "Feature", "geometry": ' * 3000 + polygon + "}" * 3000
+    body = (
+        '{"type": "FeatureCollection", "bounds": [0, 0, 4, 4], "resolution": 1, "features": ['
+        + nested
+        + "]}"
+    )
+    return text(folder, "deep.geojson", body)
+
+
+Case = Callable[[Path], list]
+CLI_CASES: dict[str, tuple[Case, str]] = {
+    # -- maps
+    "missing map": (lambda f: plan(f / "none.png"), "no such file"),
+    "map is a folder": (lambda f: plan(f), "is a directory"),
+    "empty image": (lambda f: plan(text(f, "e.png", "")), "empty file"),
+    "text as png": (lambda f: plan(text(f, "t.png", "no image")), "not an image"),
+    "text with an odd extension": (lambda f: plan(text(f, "t.xyz", "hi")), "unknown map extension"),
+    "yaml without resolution": (lambda f: plan(text(f, "m.yaml", "image: m.png\n")), "resolution"),
+    "yaml resolution a word": (
+        lambda f: plan(text(f, "m.yaml", "image: m.png\nresolution: fine\norigin: [0, 0, 0]\n")),
+        "resolution",
+    ),
+    "yaml resolution zero": (
+        lambda f: plan(text(f, "m.yaml", "image: m.png\nresolution: 0\norigin: [0, 0, 0]\n")),
+        "resolution",
+    ),
+    "yaml origin a word": (
+        lambda f: plan(text(f, "m.yaml", "image: m.png\nresolution: 1\norigin: north\n")),
+        "origin",
+    ),
+    "yaml yaw infinite": (
+        lambda f: plan(text(f, "m.yaml", "image: m.png\nresolution: 1\norigin: [0, 0, .inf]\n")),
+        "origin",
+    ),
+    "yaml negate 2": (
+        lambda f: plan(
+            text(f, "m.yaml", "image: m.png\nresolution: 1\norigin: [0, 0, 0]\nnegate: 2\n")
+        ),
+        "negate",
+    ),
+    "yaml mode raw": (
+        lambda f: plan(
+            text(f, "m.yaml", "image: m.png\nresolution: 1\norigin: [0, 0, 0]\nmode: raw\n")
+        ),
+        "raw",
+    ),
+    "yaml image missing": (
+        lambda f: plan(text(f, "m.yaml", "image: none.pgm\nresolution: 1\norigin: [0, 0, 0]\n")),
+        "none.pgm: no such file",
+    ),
+    "yaml not yaml": (lambda f: plan(text(f, "m.yaml", "image: [\n")), "not valid YAML"),
+    "movingai bad header": (lambda f: plan(text(f, "m.map", "type hex\n")), "octile"),
+    "movingai short": (
+        lambda f: plan(text(f, "m.map", "type octile\nheight 3\nwidth 2\nmap\n..\n")),
+        "rows",
+    ),
+    "movingai terrain": (
+        lambda f: plan(text(f, "m.map", "type octile\nheight 1\nwidth 2\nmap\n.x\n")),
+        "terrain",
+    ),
+    "movingai past 2^31 cells": (
+        lambda f: plan(text(f, "m.map", "type octile\nheight 50000\nwidth 50000\nmap\n")),
+        "too large",
+    ),
+    "geojson bounds of 1e7": (
+        lambda f: plan(
+            text(
+                f,
+                "m.geojson",
+                '{"type": "FeatureCollection", "features": [], '
+                '"bounds": [0, 0, 1e7, 1e7], "resolution": 1}',
+            )
+        ),
+        "too large",
+    ),
+    "geojson nested 3000 deep": (lambda f: plan(nested_geojson(f)), "deep"),
+    "geojson not json": (lambda f: plan(text(f, "m.geojson", "{")), "not valid JSON"),
+    "wkt broken": (lambda f: plan(text(f, "m.wkt", "POLYGON ((0 0, 1"), "--cell-size", "1"), "WKT"),
+    "polygons without bounds": (lambda f: plan(text(f, "m.wkt", "POINT (1 1)\n")), "Point"),
+    "cell size 0": (lambda f: plan(image(f), "--cell-size", "0"), "--cell-size"),
+    "cell size negative": (lambda f: plan(image(f), "--cell-size", "-1"), "--cell-size"),
+    "cell size nan": (lambda f: plan(image(f), "--cell-size", "nan"), "--cell-size"),
+    "cell size not a multiple": (lambda f: plan(image(f), "--cell-size", "1.5"), "multiple"),
+    "cell size 1e6": (lambda f: plan(image(f), "--cell-size", "1e6"), "larger than the map"),
+    "robot radius negative": (lambda f: plan(image(f), "--robot-radius", "-1"), "--robot-radius"),
+    "robot radius inf": (lambda f: plan(image(f), "--robot-radius", "inf"), "--robot-radius"),
+    "unknown a word": (lambda f: plan(image(f), "--unknown", "maybe"), "--unknown"),
+    # -- queries
+    "start outside": (lambda f: plan(image(f), start="-1,1"), "outside the map"),
+    "goal outside": (lambda f: plan(image(f), goal="100,100"), "outside the map"),
+    "start on an obstacle": (
+        lambda f: plan(ARENA2, start="0.5,0.5", goal="273.5,1.5"),
+        "on an obstacle",
+    ),
+    "start in unknown space": (
+        lambda f: plan(TURTLEBOT, start="-9,-9", goal="-2,-0.5"),
+        "unknown space",
+    ),
+    "start within the robot radius": (
+        lambda f: plan(
+            TURTLEBOT, "--unknown", "free", "--robot-radius", "1.5", start="-9,-9", goal="-2,-0.5"
+        ),
+        "robot radius",
+    ),
+    "start not numbers": (lambda f: plan(image(f), start="1;2"), "X,Y"),
+    "start nan": (lambda f: plan(image(f), start="nan,1"), "finite"),
+    "goal inf": (lambda f: plan(image(f), goal="inf,1"), "finite"),
+    "cell not whole": (lambda f: plan(image(f), "--cell", start="1.5,1"), "whole"),
+    "cell outside": (lambda f: plan(image(f), "--cell", start="9,1"), "outside"),
+    # -- kernel settings
+    "weight 0.5": (lambda f: plan(image(f), "--weight", "0.5"), "--weight"),
+    "weight nan": (lambda f: plan(image(f), "--weight", "nan"), "--weight"),
+    "weight a word": (lambda f: plan(image(f), "--weight", "heavy"), "--weight"),
+    "proximity -1": (lambda f: plan(image(f), "--proximity", "-1"), "--proximity"),
+    "proximity inf": (lambda f: plan(image(f), "--proximity", "inf"), "--proximity"),
+    "connectivity 6": (lambda f: plan(image(f), "--connectivity", "6"), "--connectivity"),
+    "planner unknown": (lambda f: plan(image(f), "--planner", "dijkstra"), "--planner"),
+    "proximity for astar": (
+        lambda f: plan(image(f), "--planner", "astar", "--proximity", "3"),
+        "does not apply",
+    ),
+    "search unknown": (lambda f: plan(image(f), "--search", "bfs"), "--search"),
+    # -- outputs
+    "plot format unknown": (lambda f: plan(image(f), "--plot", str(f / "p.xyz")), "format"),
+    "plot into a missing folder": (
+        lambda f: plan(image(f), "--plot", str(f / "no" / "p.png")),
+        "no such folder",
+    ),
+    "paths into a missing folder": (
+        lambda f: ["scen", str(SCEN), "--paths", str(f / "no" / "p.jsonl")],
+        "no such folder",
+    ),
+    # -- scenario files
+    "scen missing": (lambda f: ["scen", str(f / "none.scen")], "no such file"),
+    "scen bad version": (lambda f: ["scen", str(text(f, "a.scen", "version 9\n"))], "version"),
+    "scen short row": (
+        lambda f: [
+            "scen",
+            str(text(f, "a.scen", "version 1\n0\tarena2.map\t281\n")),
+            "--map",
+            str(ARENA2),
+        ],
+        "fields",
+    ),
+    "scen for another map size": (
+        lambda f: [
+            "scen",
+            str(text(f, "a.scen", "version 1\n0\tm.map\t9\t9\t1\t1\t2\t2\t1\n")),
+            "--map",
+            str(ARENA2),
+        ],
+        "9x9",
+    ),
+    "scen weight 0.5": (lambda f: ["scen", str(SCEN), "--weight", "0.5"], "--weight"),
+    # -- problem files
+    "problem missing": (lambda f: ["bench", str(f / "p.toml"), "--planners", "paper"], "no such"),
+    "problem malformed": (lambda f: bench(f, "map = "), "malformed TOML"),
+    "problem unknown key": (lambda f: bench(f, "colour = 1\n" + GOOD_PROBLEM), "colour"),
+    "problem without a map": (lambda f: bench(f, "[cases.a]\nstart=[1,1]\ngoal=[2,2]\n"), "map"),
+    "problem map missing": (
+        lambda f: bench(f, GOOD_PROBLEM.replace("m.png", "none.png")),
+        "not found",
+    ),
+    "problem without cases": (lambda f: bench(f, 'map = "m.png"\n'), "no cases"),
+    "problem start a word": (
+        lambda f: bench(f, GOOD_PROBLEM.replace("[1.5, 1.5]", '"here"')),
+        "start",
+    ),
+    "problem start nan": (
+        lambda f: bench(f, GOOD_PROBLEM.replace("[1.5, 1.5]", "[nan, 1]")),
+        "start",
+    ),
+    "problem runs 0": (lambda f: bench(f, "runs = 0\n" + GOOD_PROBLEM), "runs"),
+    "problem runs a billion": (lambda f: bench(f, "runs = 1000000000\n" + GOOD_PROBLEM), "runs"),
+    "problem time inf": (lambda f: bench(f, "time_limit = inf\n" + GOOD_PROBLEM), "time_limit"),
+    "problem time 1e19": (lambda f: bench(f, "time_limit = 1e19\n" + GOOD_PROBLEM), "time_limit"),
+    "problem case name with a newline": (
+        lambda f: bench(f, GOOD_PROBLEM.replace("[cases.a]", '[cases."a\\nb"]')),
+        "one line",
+    ),
+    "problem case name with a space": (
+        lambda f: bench(f, GOOD_PROBLEM.replace("[cases.a]", '[cases."a b"]')),
+        "no spaces",
+    ),
+    "problem extra with a control character": (
+        lambda f: bench(f, GOOD_PROBLEM + 'note = "a\\rb"\n'),
+        "one line",
+    ),
+    "problem start on an obstacle": (
+        lambda f: [
+            "bench",
+            str(
+                text(
+                    f,
+                    "p.toml",
+                    f'map = "{ARENA2}"\n[cases.a]\nstart = [0.5, 0.5]\ngoal = [273.5, 1.5]\n',
+                )
+            ),
+            "--planners",
+            "paper",
+        ],
+        "on an obstacle",
+    ),
+    "problem map option bad": (
+        lambda f: bench(f, GOOD_PROBLEM + "[map_options]\ncell_size = -2\n"),
+        "cell_size",
+    ),
+    # -- planner sets
+    "planners missing": (
+        lambda f: [*bench(f, GOOD_PROBLEM, "")[:3], str(f / "x.toml")],
+        "no such file",
+    ),
+    "planners malformed": (lambda f: bench(f, GOOD_PROBLEM, "[planners"), "malformed"),
+    "planners none": (lambda f: bench(f, GOOD_PROBLEM, 'name = "x"\n'), "no planners"),
+    "planner without a type": (lambda f: bench(f, GOOD_PROBLEM, "[planners.A]\n"), "type"),
+    "planner type unknown": (
+        lambda f: bench(f, GOOD_PROBLEM, '[planners.A]\ntype = "Nope"\n'),
+        "unknown planner",
+    ),
+    "planner setting bad": (
+        lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS + "connectivity = 6\n"),
+        "connectivity",
+    ),
+    "planner setting unknown": (
+        lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS + "colour = 1\n"),
+        "colour",
+    ),
+    "ompl planner rejects a setting": (
+        lambda f: bench(f, GOOD_PROBLEM, '[planners.K]\ntype = "KPIECE1"\nborder_fraction = 7\n'),
+        "border_fraction",
+    ),
+    "planner label with a newline": (
+        lambda f: bench(f, GOOD_PROBLEM, '[planners."a\\nb"]\ntype = "TEAstar"\n'),
+        "one line",
+    ),
+    "planner setting with a newline": (
+        lambda f: bench(f, GOOD_PROBLEM, '[planners.T]\ntype = "TEAstar"\nsearch = "a\\nb"\n'),
+        "one line",
+    ),
+    # -- bench options
+    "runs 0": (lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--runs", "0"), "--runs"),
+    "runs 1e9": (lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--runs", "1e9"), "--runs"),
+    "runs above the maximum": (
+        lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--runs", "100001"),
+        "--runs",
+    ),
+    "time 0": (lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--time", "0"), "--time"),
+    "time 1e19": (lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--time", "1e19"), "--time"),
+    "time nan": (lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--time", "nan"), "--time"),
+    "workers 0": (lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--workers", "0"), "--workers"),
+    "workers and scheduler": (
+        lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--workers", "2", "--scheduler", "x:1"),
+        "not both",
+    ),
+    "sample 0": (
+        lambda f: [
+            "bench",
+            str(SCEN),
+            "--planners",
+            "paper",
+            "--sample",
+            "0",
+            "--out",
+            str(f / "out"),
+        ],
+        "--sample",
+    ),
+    "sample on a toml": (
+        lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--sample", "3"),
+        "applies to",
+    ),
+    "seed negative": (lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--seed", "-1"), "--seed"),
+    "baseline unknown": (
+        lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--baseline", "Nobody"),
+        "Nobody",
+    ),
+    "space unknown": (lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--space", "se3"), "--space"),
+    # -- output folders
+    "damaged run.json": (
+        lambda f: (
+            (text(f / "out", "run.json", "{") if (f / "out").mkdir() is None else None) and bench(f)
+        ),
+        "run.json",
+    ),
+    "arena on a folder without a database": (lambda f: ["arena", str(f)], "no benchmark.db"),
+    "arena port 0": (lambda f: ["arena", str(f), "--port", "0"], "no benchmark.db"),
+}
+
+
+def inputs_of(folder: Path) -> set[Path]:
+    return {p for p in folder.rglob("*")}
+
+
+@pytest.mark.parametrize("name", sorted(CLI_CASES))
+def test_the_command_answers_bad_input_in_one_line(name: str, tmp_path: Path, capsys) -> None:
+    make, needle = CLI_CASES[name]
+    argv = make(tmp_path)
+    before = inputs_of(tmp_path)
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    assert code == 2, (name, out, err)
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert needle in err, (needle, err)
+    assert inputs_of(tmp_path) == before, "something was written"
+
+
+def test_there_are_more_than_sixty_cases() -> None:
+    assert len(CLI_CASES) + len(API_CASES) > 60
+
+
+# -- the Python API ---------------------------------------------------------------------------
+EMPTY = GridMap.from_array(np.zeros((4, 4)))
+SMALL = SearchGrid(np.zeros((4, 4)))
+
+
+def _grid_of_too_many_cells() -> None:
+    # a view of one byte: no memory behind it, and refused before anything that size exists
+    SearchGrid(np.broadcast_to(np.zeros(1, dtype=bool), (46341, 46341)))
+
+
+def _si() -> object:
+    return make_setup(EMPTY).getSpaceInformation()
+
+
+API_CASES: dict[str, Callable[[], object]] = {
+    "3-D array": lambda: GridMap.from_array(np.zeros((2, 2, 2))),
+    "empty array": lambda: GridMap.from_array(np.zeros((0, 3))),
+    "resolution 0": lambda: GridMap(np.zeros((2, 2)), 0.0),
+    "yaw nan": lambda: GridMap(np.zeros((2, 2)), 1.0, yaw=math.nan),
+    "coarsen by 0": lambda: EMPTY.coarsen(0),
+    "inflate by -1": lambda: EMPTY.inflate(-1),
+    "robot radius nan": lambda: EMPTY.clear_for_robot(math.nan),
+    "load option unknown": lambda: GridMap.load(ARENA2, threshold=3),
+    "load option bad": lambda: GridMap.load(ARENA2, unknown="sometimes"),
+    "search grid past 2^31 cells": _grid_of_too_many_cells,
+    "astar start outside": lambda: astar(SMALL, (9, 9), (1, 1)),
+    "teastar weight 0.5": lambda: teastar(SMALL, (0, 0), (3, 3), weight=0.5),
+    "kernel setting unknown": lambda: kernel_settings("astar", {"colour": 1}),
+    "plan with an unknown planner": lambda: planning.plan(EMPTY, (0.5, 0.5), (3.5, 3.5), "bfs"),
+    "plan start nan": lambda: planning.plan(EMPTY, (math.nan, 0.5), (3.5, 3.5)),
+    "planner weight 0.5": lambda: TEAstar(_si(), weight=0.5),
+    "planner slice 0": lambda: TEAstar(_si(), slice_expansions=0),
+    "planner setting unknown": lambda: TEAstar(_si(), colour="red"),
+    "planner setting set badly": lambda: setattr(TEAstar(_si()), "proximity", -1),
+    "make_setup space se3": lambda: make_setup(EMPTY, space="se3"),
+    "set_query yaw on the plane": lambda: set_query(make_setup(EMPTY), (1, 1, 1), (2, 2)),
+    "registry planner unknown": lambda: make_planner("Nope", _si()),
+    "registry setting OMPL rejects": lambda: make_planner("KPIECE1", _si(), border_fraction=7),
+}
+
+
+@pytest.mark.parametrize("name", sorted(API_CASES))
+def test_the_python_api_raises_one_line_teastar_errors(name: str) -> None:
+    with pytest.raises(TeastarError) as info:
+        API_CASES[name]()
+    assert "\n" not in str(info.value) and str(info.value)
+
+
+def test_no_traceback_from_the_installed_command(tmp_path: Path) -> None:
+    """Through the console script in a subprocess, as a user meets it."""
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from teastar_ompl.cli import run; run()",
+            "plan",
+            str(ARENA2),
+            "--start",
+            "1,1",
+            "--goal",
+            "2,2",
+            "--weight",
+            "0.5",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.count("\n") == 1 and "--weight" in done.stderr

@@ -1,0 +1,216 @@
+"""What a hostile or unlucky user meets (issue 9): damaged folders, killed runs, full disks,
+locked folders, leaking planners. Each test reproduces one finding of that issue."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import stat
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from conftest import DATA, rows
+
+from teastar_ompl.bench import folder
+from teastar_ompl.bench.planner_sets import load_planner_set
+from teastar_ompl.bench.problems import load_problem
+from teastar_ompl.bench.runner import run_bench
+from teastar_ompl.cli import main
+from teastar_ompl.files import write_atomically, write_text_atomically
+
+PLANNERS = '[planners.TEAstar]\ntype = "TEAstar"\n[planners.RRTConnect]\ntype = "RRTConnect"\n'
+
+
+def write_inputs(tmp_path: Path, cases: int = 2, runs: int = 2, time_limit: float = 0.5) -> tuple:
+    body = f'map = "{DATA / "arena2.map"}"\nruns = {runs}\ntime_limit = {time_limit}\n'
+    for i in range(cases):
+        body += f"[cases.c{i}]\nstart = [{11.5 + i}, 101.5]\ngoal = [273.5, 1.5]\n"
+    problem = tmp_path / "p.toml"
+    problem.write_text(body)
+    planners = tmp_path / "s.toml"
+    planners.write_text(PLANNERS)
+    return problem, planners
+
+
+def bench(problem: Path, planners: Path, out: Path, **options: object):
+    return run_bench(load_problem(problem), load_planner_set(planners), out, seed=5,
+                     progress=False, **options)  # fmt: skip
+
+
+def command(*argv: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    """``teastar ...`` in a process of its own, as a user runs it."""
+    code = "from teastar_ompl.cli import run; run()"
+    return subprocess.run(
+        [sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=timeout
+    )
+
+
+# -- 1. a damaged log in a finished experiment: re-run, never a hang -----------------------------
+@pytest.mark.parametrize("damage", ["truncated", "empty", "missing", "foreign"])
+def test_a_damaged_log_is_run_again_not_trusted(tmp_path: Path, damage: str) -> None:
+    problem, planners = write_inputs(tmp_path)
+    out = tmp_path / "out"
+    bench(problem, planners, out)
+    log = folder.log_path(out, "c0")
+    good = log.read_text()
+    if damage == "truncated":
+        log.write_text(good[: len(good) * 2 // 3])
+    elif damage == "empty":
+        log.write_text("")
+    elif damage == "missing":
+        log.unlink()
+    else:
+        log.write_text(folder.log_path(out, "c1").read_text())
+    # The hang was OMPL's log reader spinning at the end of a cut file: a process of its own
+    # with a timeout, so a regression fails instead of hanging the suite.
+    done = command("bench", str(problem), "--planners", str(planners), "--out", str(out),
+                   "--quiet", "--no-plots", timeout=120)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "1 experiments run, 1 already finished" in done.stdout
+    assert folder.check_log(log, "c0", 2) is None
+    assert rows(out / "benchmark.db", "SELECT COUNT(*) FROM experiments") == [(2,)]
+
+
+def test_a_damaged_manifest_path_is_not_followed_outside(tmp_path: Path) -> None:
+    problem, planners = write_inputs(tmp_path, cases=1)
+    out = tmp_path / "out"
+    bench(problem, planners, out)
+    manifest = json.loads((out / "run.json").read_text())
+    outside = tmp_path / "elsewhere.log"
+    outside.write_text(folder.log_path(out, "c0").read_text())
+    manifest["experiments"]["c0"]["log"] = "../elsewhere.log"
+    (out / "run.json").write_text(json.dumps(manifest))
+    outcome = bench(problem, planners, out)
+    assert outcome.ran == ["c0"]  # not trusted: run again, inside the folder
+    assert json.loads((out / "run.json").read_text())["experiments"]["c0"]["log"] == "logs/c0.log"
+
+
+# -- 2. killed runs leave no process behind, and resume ----------------------------------------
+def _children(pid: int) -> set[int]:
+    """Every live descendant of ``pid`` (from /proc)."""
+    found, frontier = set(), {pid}
+    while frontier:
+        parent = frontier.pop()
+        for entry in Path("/proc").iterdir():
+            if not entry.name.isdigit():
+                continue
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == parent and fields[0] != "Z":
+                found.add(int(entry.name))
+                frontier.add(int(entry.name))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return False
+    return fields[0] != "Z"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM])
+def test_killed_runs_leave_no_process_and_resume(tmp_path: Path, how: signal.Signals) -> None:
+    problem, planners = write_inputs(tmp_path, cases=6, runs=3, time_limit=2.0)
+    (tmp_path / "s.toml").write_text('[planners.RRTstar]\ntype = "RRTstar"\n')
+    out = tmp_path / "out"
+    argv = ["bench", str(problem), "--planners", str(planners), "--out", str(out), "--quiet",
+            "--no-plots", "--workers", "2"]  # fmt: skip
+    code = "from teastar_ompl.cli import run; run()"
+    proc = subprocess.Popen([sys.executable, "-c", code, *argv], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    workers: set[int] = set()
+    while time.monotonic() < deadline and len(workers) < 2:
+        time.sleep(0.2)
+        workers = _children(proc.pid)
+    assert workers, "no worker started"
+    time.sleep(1.0)  # into their first runs
+    proc.send_signal(how)
+    proc.wait(timeout=30)
+    time.sleep(5.0)
+    assert not [pid for pid in workers if _alive(pid)], "workers outlived their parent"
+    if how == signal.SIGTERM:
+        assert proc.returncode == 130 and "interrupted" in proc.stderr.read()
+    manifest = folder.read_manifest(out)  # whole, whatever the moment of the kill
+    assert manifest is not None
+    done = command(*argv)
+    assert done.returncode == 0, done.stderr
+    assert rows(out / "benchmark.db", "SELECT COUNT(*) FROM experiments") == [(6,)]
+
+
+# -- 3. a leaking planner runs where its leak cannot accumulate --------------------------------
+def test_bitstar_experiments_run_each_in_a_process_of_its_own(tmp_path: Path) -> None:
+    problem, planners = write_inputs(tmp_path, cases=2, runs=1, time_limit=0.2)
+    planners.write_text('[planners.BITstar]\ntype = "BITstar"\n')
+    out = tmp_path / "out"
+    bench(problem, planners, out)
+    workers = {e["worker"] for e in folder.read_manifest(out)["experiments"].values()}
+    assert len(workers) == 2 and all(w.rsplit(":", 1)[1] != str(os.getpid()) for w in workers)
+
+
+# -- 6. absurd values, full disks, permissions, stale temporaries, a second run ------------------
+def test_a_write_that_fails_names_its_file_and_keeps_the_old_one(tmp_path: Path) -> None:
+    target = write_text_atomically(tmp_path / "summary.md", "precious\n")
+
+    def full_disk(tmp: Path) -> None:
+        tmp.write_text("half")
+        raise OSError(28, "No space left on device")
+
+    with pytest.raises(OSError) as info:
+        write_atomically(target, full_disk)
+    assert info.value.filename == str(target) and info.value.errno == 28
+    assert target.read_text() == "precious\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["summary.md"]
+
+
+def test_outputs_are_readable_as_the_umask_says(tmp_path: Path) -> None:
+    old = os.umask(0o022)
+    try:
+        path = write_text_atomically(tmp_path / "table2.md", "x\n")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644
+
+
+def test_temporaries_of_a_killed_run_are_removed(tmp_path: Path) -> None:
+    problem, planners = write_inputs(tmp_path, cases=1)
+    out = tmp_path / "out"
+    (out / "logs").mkdir(parents=True)
+    stale = [out / ".benchmark.db.k3j2h.db", out / "logs" / ".c0.log.a8s7d.log"]
+    for path in stale:
+        path.write_text("half")
+    bench(problem, planners, out)
+    assert not any(path.exists() for path in stale)
+
+
+def test_a_second_run_into_a_folder_in_use_is_refused(tmp_path: Path, capsys) -> None:
+    problem, planners = write_inputs(tmp_path, cases=1)
+    out = tmp_path / "out"
+    with folder.locked(out):
+        code = main(["bench", str(problem), "--planners", str(planners), "--out", str(out)])
+    _, err = capsys.readouterr()
+    assert code == 2 and err.count("\n") == 1 and "another teastar bench" in err
+    assert not (out / "run.json").exists()
+    assert not (out / folder.LOCK).exists()  # the holder removed it on the way out
+
+
+def test_scen_json_is_json(tmp_path: Path, capsys) -> None:
+    """NaN is not JSON: a summary without a finite ratio says null."""
+    scen = tmp_path / "one.scen"
+    scen.write_text("version 1\n0\tarena2.map\t281\t209\t11\t107\t11\t107\t0\n")
+    code = main(["scen", str(scen), "--map", str(DATA / "arena2.map"), "--json"])
+    out, _ = capsys.readouterr()
+
+    def refuse(constant: str) -> None:
+        raise AssertionError(f"{constant} in the output")
+
+    summary = json.loads(out, parse_constant=refuse)
+    assert code == 0 and summary["mean_length_ratio"] is None
