@@ -173,6 +173,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             labels=[args.planner],
             texts=[text],
             switches=[result.switch],
+            ends=[(start, goal)],
             title=f"{grid_map.name}: {args.planner}",
         )
     if args.json:

@@ -162,7 +162,6 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     "cell size negative": (lambda f: plan(image(f), "--cell-size", "-1"), "--cell-size"),
     "cell size nan": (lambda f: plan(image(f), "--cell-size", "nan"), "--cell-size"),
     "cell size not a multiple": (lambda f: plan(image(f), "--cell-size", "1.5"), "multiple"),
-    "cell size 1e6": (lambda f: plan(image(f), "--cell-size", "1e6"), "larger than the map"),
     "robot radius negative": (lambda f: plan(image(f), "--robot-radius", "-1"), "--robot-radius"),
     "robot radius inf": (lambda f: plan(image(f), "--robot-radius", "inf"), "--robot-radius"),
     "unknown a word": (lambda f: plan(image(f), "--unknown", "maybe"), "--unknown"),

@@ -202,6 +202,19 @@ def test_a_second_run_into_a_folder_in_use_is_refused(tmp_path: Path, capsys) ->
     assert not (out / folder.LOCK).exists()  # the holder removed it on the way out
 
 
+def test_a_huge_cell_size_costs_no_memory(tmp_path: Path, capsys) -> None:
+    """--cell-size 1e6 on an 8 x 8 image used to pad the map to 1e6 x 1e6 cells
+    (MemoryError); now it is one coarse cell, planned on at once."""
+    import cv2
+    import numpy as np
+
+    cv2.imwrite(str(tmp_path / "m.png"), np.full((8, 8), 255, np.uint8))
+    code = main(["plan", str(tmp_path / "m.png"), "--start", "1,1", "--goal", "7,7",
+                 "--cell-size", "1e6", "--json"])  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0 and err == "" and json.loads(out)["solved"]
+
+
 def test_scen_json_is_json(tmp_path: Path, capsys) -> None:
     """NaN is not JSON: a summary without a finite ratio says null."""
     scen = tmp_path / "one.scen"

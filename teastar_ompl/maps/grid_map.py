@@ -283,9 +283,6 @@ class GridMap:
                 f"cell size {cell_size:g} is not a whole multiple of the resolution "
                 f"{self.resolution:g}"
             )
-        if k > max(self.width, self.height):
-            w, h = self.size
-            raise MapError(f"cell size {cell_size:g} is larger than the map ({w:g} x {h:g})")
 
         def merged(layer: np.ndarray | None) -> np.ndarray | None:
             return None if layer is None else transforms.coarsen_cells(layer, k)

@@ -72,6 +72,7 @@ def make_setup(
     grid_map: GridMap,
     *,
     space: str = "rv2",
+    robot_radius: float = 0.0,
     motion_validator: str = "pixel",
     check_resolution: float | None = None,
 ) -> og.SimpleSetup:
@@ -86,6 +87,9 @@ def make_setup(
     Args:
         grid_map: the map.
         space: ``"rv2"`` or ``"se2"``.
+        robot_radius: plan for a disc robot of this radius (world units): the map's
+            obstacles grow by it (`GridMap.clear_for_robot`), so every path keeps that
+            clearance.
         motion_validator: ``"pixel"`` or ``"discrete"``.
         check_resolution: for ``"discrete"``, the world distance between the states it checks
             along a motion; None keeps OMPL's default (1 % of the map's diagonal).
@@ -97,6 +101,8 @@ def make_setup(
             f"unknown motion validator {motion_validator!r}; "
             f"choose from {', '.join(MOTION_VALIDATORS)}"
         )
+    if robot_radius:
+        grid_map = grid_map.clear_for_robot(robot_radius)
     state_space = ob.SE2StateSpace() if space == "se2" else ob.RealVectorStateSpace(2)
     x0, y0, x1, y1 = grid_map.extent
     bounds = ob.RealVectorBounds(2)
