@@ -2,15 +2,14 @@
 
 Planner Arena (the ``plannerarena`` package on PyPI, the optional extra ``arena``) is a Shiny
 app (``plannerarena.app:app``, an ASGI application) that reads the database named by its
-module-level ``DATABASE`` (taken from the environment variable of that name at import, and
-read again on every page load), so we set both and run the app with uvicorn, which Shiny
-depends on. The host is always 127.0.0.1: the app also accepts database uploads, which nobody
-else on the network should be able to make.
+module-level ``DATABASE`` on every page load (its default comes from the environment at
+import), so we set that attribute, leave the environment alone, and run the app with
+uvicorn, which Shiny depends on. The host is always 127.0.0.1: the app also accepts database
+uploads, which nobody else on the network should be able to make.
 """
 
 from __future__ import annotations
 
-import os
 import socket
 from pathlib import Path
 from typing import Any
@@ -38,7 +37,6 @@ def find_database(path: str | Path) -> Path:
 
 def load_app(db: Path) -> Any:
     """Planner Arena's app (a ``shiny.App``), reading ``db``."""
-    os.environ["DATABASE"] = str(db)
     try:
         import plannerarena.app as arena
     except ImportError as exc:

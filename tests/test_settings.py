@@ -1,0 +1,99 @@
+"""Every setting is declared once (issue 11): the kernels' drivers, the OMPL planners, the
+command line (options and help) and the problem and planner-set files take the same
+declaration, and a bad value is one line naming it wherever it comes from."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import pytest
+
+from teastar_ompl.bench import run_settings
+from teastar_ompl.bench.problems import load_problem
+from teastar_ompl.cli import build_parser, main
+from teastar_ompl.errors import SettingError, TeastarError
+from teastar_ompl.maps import GridMap
+from teastar_ompl.maps.options import MAP_OPTIONS
+from teastar_ompl.planners import GridAstar, TEAstar, make_setup
+from teastar_ompl.search import SearchGrid, astar
+from teastar_ompl.search.settings import ALL_SETTINGS, KERNEL_SETTINGS, WEIGHT
+from teastar_ompl.values import Setting, parse_settings
+
+
+def options_of(command: str) -> dict[str, argparse.Action]:
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return {
+        opt: action for action in sub.choices[command]._actions for opt in action.option_strings
+    }
+
+
+@pytest.mark.parametrize("command", ["plan", "scen"])
+def test_the_command_line_options_are_the_kernel_declarations(command: str) -> None:
+    options = options_of(command)
+    for setting in ALL_SETTINGS:
+        action = options[setting.option]
+        assert action.help == setting.help() and action.default is None
+        assert action.dest == setting.name
+
+
+def test_plan_takes_the_map_options_and_bench_the_run_settings() -> None:
+    plan, bench = options_of("plan"), options_of("bench")
+    for setting in MAP_OPTIONS:
+        assert plan[setting.option].help == setting.help()
+    for setting in run_settings.BENCH_OPTIONS:
+        assert bench[setting.option].help == setting.help()
+    assert run_settings.TIME_LIMIT.option == "--time"
+
+
+def test_the_planners_settings_are_their_kernels_declarations() -> None:
+    for planner, kernel in ((GridAstar, "astar"), (TEAstar, "teastar")):
+        declared = KERNEL_SETTINGS[kernel]
+        assert planner.SETTINGS[: len(declared)] == declared
+        assert all(a is b for a, b in zip(planner.SETTINGS, declared, strict=False))
+        assert {s.name for s in planner.SETTINGS} - {s.name for s in declared} == {
+            "slice_expansions",
+            "resolution",
+        }
+
+
+def test_one_declaration_one_range_everywhere(tmp_path: Path, capsys) -> None:
+    """weight >= 1: the driver, the planner and the command line refuse 0.5 alike."""
+    assert WEIGHT.low == 1.0
+    with pytest.raises(SettingError, match="weight"):
+        astar(SearchGrid([[0, 0]]), (0, 0), (1, 0), weight=0.5)
+    si = make_setup(GridMap.from_array([[0, 0]])).getSpaceInformation()
+    with pytest.raises(SettingError, match=r"weight=0\.5"):
+        GridAstar(si, weight=0.5)
+    code = main(["plan", "paper-arena", "--start", "5,5", "--goal", "9,9", "--weight", "0.5"])
+    assert code == 2 and "--weight must be >= 1" in capsys.readouterr().err
+
+
+def test_problem_file_keys_go_through_the_declarations(tmp_path: Path) -> None:
+    (tmp_path / "p.toml").write_text(
+        'map = "paper-arena"\nruns = 0\n[cases.a]\nstart = [5, 5]\ngoal = [9, 9]\n'
+    )
+    with pytest.raises(TeastarError, match="runs must be at least 1"):
+        load_problem(tmp_path / "p.toml")
+    (tmp_path / "q.toml").write_text(
+        'map = "paper-arena"\n[map_options]\nunknown = "maybe"\n'
+        "[cases.a]\nstart = [5, 5]\ngoal = [9, 9]\n"
+    )
+    with pytest.raises(TeastarError, match="unknown"):
+        load_problem(tmp_path / "q.toml")
+
+
+def test_a_setting_checks_its_kind_range_and_choices() -> None:
+    s = Setting("n", 3, "a count", int, low=1, high=9)
+    assert s.parse(4) == 4 and s.parse(4.0) == 4 and s.parse_text("5") == 5
+    for bad in (0, 10, 2.5, True, "4", None):
+        with pytest.raises(SettingError):
+            s.parse(bad)
+    c = Setting("c", 8, "moves", int, choices=(8, 4))
+    assert c.parse(4) == 4 and c.parse_text("8") == 8
+    with pytest.raises(SettingError, match="one of 8, 4"):
+        c.parse(6)
+    assert parse_settings([s, c], {"n": 2}, "owner") == {"n": 2, "c": 8}
+    with pytest.raises(SettingError, match="owner: unknown setting x"):
+        parse_settings([s], {"x": 1}, "owner")
