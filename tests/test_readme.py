@@ -1,8 +1,11 @@
-"""The README's Quick start is what CI runs."""
+"""The README: its Quick start is what CI runs, and its Python snippets run from any folder."""
 
 from __future__ import annotations
 
 import re
+import subprocess
+import sys
+from pathlib import Path
 
 from conftest import ROOT
 
@@ -21,3 +24,23 @@ def test_quick_start_has_two_commands_and_ci_runs_the_second() -> None:
     assert "pytest" in lines[1]
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert lines[1] in ci
+
+
+def python_blocks() -> list[str]:
+    return re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+
+
+def test_every_python_snippet_runs_from_an_empty_folder(tmp_path: Path) -> None:
+    """As a newcomer runs them after ``pip install .``: in a folder of their own, with no
+    checkout to lean on. Both planning examples print the same path length."""
+    printed = []
+    for block in python_blocks():
+        done = subprocess.run(
+            [sys.executable, "-c", block], cwd=tmp_path, capture_output=True, text=True, timeout=300
+        )
+        assert done.returncode == 0, (block, done.stderr[-2000:])
+        printed.append(done.stdout.split())
+    assert len(printed) == 2
+    python_length, ompl_length = printed[0][0], printed[1][-1]
+    assert python_length == ompl_length
+    assert list(tmp_path.iterdir()) == []  # nothing written where the user stood
