@@ -21,10 +21,12 @@ def bundled_dir(kind: str) -> Path:
 
 
 def resolve(name: str | Path, kind: str, suffix: str = ".toml") -> Path:
-    """``name`` as given when it exists; otherwise the bundled file of that name (with or
-    without ``suffix``); otherwise ``name`` unchanged, for the caller to report missing."""
+    """``name`` as given when it is a file or has a folder part; otherwise the bundled file of
+    that name (with or without ``suffix``); otherwise ``name`` unchanged, for the caller to
+    report missing. (A folder called ``paper`` where you stand does not hide the bundled
+    ``paper`` set.)"""
     path = Path(name)
-    if path.exists() or path.parent != Path("."):
+    if path.is_file() or path.parent != Path("."):
         return path
     folder = bundled_dir(kind)
     for candidate in (folder / path.name, folder / f"{path.name}{suffix}"):

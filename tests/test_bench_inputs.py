@@ -33,6 +33,14 @@ def test_bundled_files_resolve_by_name() -> None:
     assert resolve("nowhere/x.toml", "maps") == Path("nowhere/x.toml")
 
 
+def test_a_folder_where_you_stand_does_not_hide_a_bundled_file(tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "paper").mkdir()  # say, the output of an earlier `teastar bench --out paper`
+    assert resolve("paper", "planners") == ROOT / "planners" / "paper.toml"
+    (tmp_path / "mine.toml").write_text("")
+    assert resolve("mine.toml", "planners") == Path("mine.toml")
+
+
 def test_paper_cases_hold_table_1() -> None:
     problem = load_problem(ROOT / "maps" / "paper-cases.toml")
     assert [c.name for c in problem.cases] == [f"case{i}" for i in range(1, 7)]
