@@ -90,22 +90,29 @@ def write_text_atomically(path: str | Path, text: str) -> Path:
     return write_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
+def read_input(path: Path, error: type[TeastarError], text: bool = True) -> Any:
+    """An input file's text (UTF-8), or its bytes; ``error`` ("<path>: ...", one line) for a
+    missing or unreadable file, a folder, or text that is not UTF-8."""
+    try:
+        data = Path(path).read_bytes()
+        return data.decode("utf-8") if text else data
+    except FileNotFoundError:
+        raise error(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise error(f"{path}: cannot read: is a directory") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise error(f"{path}: not a UTF-8 text file") from None
+
+
 def read_toml(
     path: Path, error: type[TeastarError], keys: set[str] | None = None
 ) -> dict[str, Any]:
     """A TOML file as a dict; ``error`` naming the file for a missing, unreadable or malformed
     one, or for top-level keys outside ``keys`` (when given)."""
     try:
-        with open(path, "rb") as f:
-            doc = tomllib.load(f)
-    except FileNotFoundError:
-        raise error(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise error(f"{path}: cannot read: is a directory") from None
-    except OSError as exc:
-        raise error(f"{path}: cannot read ({exc.strerror})") from None
-    except UnicodeDecodeError:
-        raise error(f"{path}: not a UTF-8 text file") from None
+        doc = tomllib.loads(read_input(path, error))
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{path}: malformed TOML: {exc}") from None
     unknown = sorted(set(doc) - keys) if keys is not None else []

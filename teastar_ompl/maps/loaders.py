@@ -37,6 +37,7 @@ import yaml
 
 from teastar_ompl import bundled
 from teastar_ompl.errors import MapError, TeastarError
+from teastar_ompl.files import read_input
 from teastar_ompl.values import point, positive, probability, real
 
 #: Extensions OpenCV's image readers use (others are read as images too, by content).
@@ -124,7 +125,7 @@ def read_layers(path: str | os.PathLike[str], **options: Any) -> MapLayers:
     try:
         return _dispatch(path, options)
     except TeastarError as exc:
-        raise MapError(_one_line(f"{path}: {exc}")) from None
+        raise MapError(_naming(path, exc)) from None
     except RecursionError:
         raise MapError(f"{path}: nested too deeply to read") from None
     except MemoryError:
@@ -206,14 +207,13 @@ def _check_options(options: dict[str, Any], allowed: set[str], kind: str) -> Non
 
 
 def _read_bytes(path: Path) -> bytes:
-    if not path.exists():
-        raise MapError("no such file")
-    if path.is_dir():
-        raise MapError("cannot read: is a directory")
-    try:
-        return path.read_bytes()
-    except OSError as exc:
-        raise MapError(f"cannot read: {exc.strerror or exc}") from None
+    return read_input(path, MapError, text=False)  # its errors name the file
+
+
+def _naming(path: Path, exc: Exception) -> str:
+    """``exc``'s message, starting with ``path`` (once)."""
+    message = _one_line(str(exc))
+    return message if message.startswith(f"{path}:") else f"{path}: {message}"
 
 
 def _one_line(message: str) -> str:
@@ -344,7 +344,7 @@ def _read_yaml(path: Path) -> MapLayers:
     try:
         gray = _read_gray(image)
     except MapError as exc:
-        raise MapError(f"image {image}: {exc}") from None
+        raise MapError(f"image {_naming(image, exc)}") from None
     value = gray.astype(np.float64)
     p = value / 255.0 if negate else (255.0 - value) / 255.0
     occupied = p > occ

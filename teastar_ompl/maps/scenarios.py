@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from teastar_ompl.errors import ScenarioError
+from teastar_ompl.files import read_input
 from teastar_ompl.maps.grid_map import GridMap
 
 
@@ -45,17 +46,7 @@ def read_scenarios(path: str | os.PathLike[str]) -> list[Scenario]:
         ScenarioError: one line naming the file, the line and the problem.
     """
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise ScenarioError(f"{path}: cannot read: is a directory") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise ScenarioError(f"{path}: not a UTF-8 text file") from None
-    lines = text.splitlines()
+    lines = read_input(path, ScenarioError).splitlines()
     if not lines or lines[0].split() not in (["version", "1"], ["version", "1.0"]):
         first = lines[0][:40] if lines else ""
         raise ScenarioError(f"{path}: line 1: expected 'version 1', got {first!r}")

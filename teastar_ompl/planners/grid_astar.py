@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import ClassVar
 
 from teastar_ompl.planners.grid_planner import GridPlanner
-from teastar_ompl.search import AstarSearch, SearchGrid
+from teastar_ompl.search import AstarSearch
 
 
 class GridAstar(GridPlanner):
@@ -21,12 +21,4 @@ class GridAstar(GridPlanner):
 
     NAME: ClassVar[str] = "GridAstar"
     KERNEL: ClassVar[str] = "astar"
-
-    def _search(
-        self,
-        grid: SearchGrid,
-        start: tuple[int, int],
-        goal: tuple[int, int],
-        settings: dict[str, Any],
-    ) -> AstarSearch:
-        return AstarSearch(grid, start, goal, **settings)
+    SEARCH: ClassVar[type] = AstarSearch

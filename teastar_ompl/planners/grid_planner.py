@@ -113,7 +113,7 @@ class PendingSearch:
 
 
 class GridPlanner(ob.Planner):
-    """Base class of the grid planners; subclasses set `NAME`, `KERNEL` and `_search`.
+    """Base class of the grid planners; subclasses set `NAME`, `KERNEL` and `SEARCH`.
 
     Args:
         si: a SpaceInformation from `make_setup` (plans on its map), or of any bounded 2-D
@@ -131,6 +131,8 @@ class GridPlanner(ob.Planner):
 
     NAME: ClassVar[str] = "GridPlanner"
     KERNEL: ClassVar[str] = "astar"
+    #: The kernel's resumable search class, called as ``SEARCH(grid, start, goal, **settings)``.
+    SEARCH: ClassVar[type] = object
     SETTINGS: ClassVar[tuple[Setting, ...]] = (*KERNEL_SETTINGS["astar"], *PLANNER_SETTINGS)
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
@@ -333,7 +335,7 @@ class GridPlanner(ob.Planner):
         settings: dict[str, Any],
     ) -> Any:
         """A resumable kernel search (`AstarSearch`, `TeastarSearch`, ...)."""
-        raise NotImplementedError
+        return self.SEARCH(grid, start, goal, **settings)
 
     def _record(
         self, run: dict[str, Any], result: SearchResult, grid_map: GridMap, slices: int

@@ -6,7 +6,7 @@ from typing import Any, ClassVar
 
 from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.planners.grid_planner import GridPlanner
-from teastar_ompl.search import SearchGrid, TeastarResult, TeastarSearch
+from teastar_ompl.search import TeastarResult, TeastarSearch
 
 
 class TEAstar(GridPlanner):
@@ -23,15 +23,7 @@ class TEAstar(GridPlanner):
 
     NAME: ClassVar[str] = "TEAstar"
     KERNEL: ClassVar[str] = "teastar"
-
-    def _search(
-        self,
-        grid: SearchGrid,
-        start: tuple[int, int],
-        goal: tuple[int, int],
-        settings: dict[str, Any],
-    ) -> TeastarSearch:
-        return TeastarSearch(grid, start, goal, **settings)
+    SEARCH: ClassVar[type] = TeastarSearch
 
     def _record(
         self, run: dict[str, Any], result: TeastarResult, grid_map: GridMap, slices: int
