@@ -80,10 +80,15 @@ class Runs:
     lengths: np.ndarray | None = None
     python_per_query: list[float] = field(default_factory=list)  # ours: s a query outside
     cpu_share: list[float] = field(default_factory=list)  # ours: thread CPU / wall of the call
+    cpu: list[float] = field(default_factory=list)  # ours: thread CPU time of the call (s)
 
     @property
     def median(self) -> float:
         return statistics.median(self.times)
+
+    @property
+    def cpu_median(self) -> float:
+        return statistics.median(self.cpu)
 
 
 def scenario_file(path: Path, last: int | None, folder: Path) -> Path:
@@ -138,6 +143,7 @@ def bench_map(name: str, data: Path, warthog: Path, rounds: int, folder: Path) -
             ours[key].times.append(float(res.times_s.sum()))
             ours[key].python_per_query.append((res.wall_s - res.times_s.sum()) / len(queries))
             ours[key].cpu_share.append(res.cpu_s / res.wall_s)
+            ours[key].cpu.append(res.cpu_s)
             ours[key].expansions, ours[key].lengths = int(res.expansions.sum()), res.lengths
         print(f"{name}: round {r + 1}/{rounds}", file=sys.stderr, flush=True)
     optimal = np.array([s.optimal_length for s in scenarios])
@@ -182,11 +188,13 @@ def tables(results: dict[str, dict[str, Any]], whole: dict[str, tuple[int, int]]
         "warthog's (below 1: ours faster). Load = the 1-minute load average before each "
         "measurement of the row (lowest-highest); CPU share = thread CPU time / wall time "
         "of our calls (lowest; below 1: another process held our core for that share of the "
-        "time, which our wall-clock figures then include).",
+        "time, which our wall-clock figures then include). The last two columns compare our "
+        "methods by wall time and, after the semicolon, by the thread CPU time of the whole "
+        "calls, which leaves out the time other processes held our core.",
         "",
         "| map | queries | load | CPU share | warthog A\\* | our A\\* | A\\* ratio | warthog jps2 "
         "| warthog jps | our JPS | JPS / jps2 | TEA\\* (A\\*) | TEA\\* (JPS) "
-        "| TEA\\* (JPS) / our JPS | TEA\\* (A\\*) / TEA\\* (JPS) |",
+        "| TEA\\* (JPS) / our JPS (wall; CPU) | TEA\\* (A\\*) / TEA\\* (JPS) (wall; CPU) |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for name, r in results.items():
@@ -200,8 +208,10 @@ def tables(results: dict[str, dict[str, Any]], whole: dict[str, tuple[int, int]]
             f"{ms(t['jps'].median)} | {ms(o['jps'].median)} | "
             f"{o['jps'].median / t['jps2'].median:.2f} | {ms(o['teastar'].median)} | "
             f"{ms(o['teastar-jps'].median)} | "
-            f"{o['teastar-jps'].median / o['jps'].median:.2f} | "
-            f"{o['teastar'].median / o['teastar-jps'].median:.1f}x |"
+            f"{o['teastar-jps'].median / o['jps'].median:.2f}; "
+            f"{o['teastar-jps'].cpu_median / o['jps'].cpu_median:.2f} | "
+            f"{o['teastar'].median / o['teastar-jps'].median:.1f}x; "
+            f"{o['teastar'].cpu_median / o['teastar-jps'].cpu_median:.1f}x |"
         )
     out += [
         "",
