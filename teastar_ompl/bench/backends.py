@@ -1,10 +1,12 @@
 """Where experiments run: in this process, each in a fresh process of its own, or on a Dask
 cluster. Each backend yields the experiments' outcomes as they finish.
 
-Processes: every experiment gets a fresh spawned process (never fork: it would copy OMPL's and
-numba's threads' state), at most ``workers`` at a time. A fresh process per experiment is the
-memory ceiling of a long run: some OMPL planners (BIT* in the 2.0.1 wheel) never free their
-SpaceInformation, and a process's memory returns whole when it ends. A worker dies with its
+Processes: ``workers`` spawned processes (never fork: it would copy OMPL's and numba's threads'
+state) take the experiments one at a time. With a planner that leaks in the set (BIT* in the
+OMPL 2.0.1 wheel never frees its SpaceInformation), each experiment gets a fresh process, even
+in a serial run: a process's memory returns whole when it ends, so the leak cannot accumulate
+over a long run. Otherwise a worker runs experiment after experiment (a process takes a few
+seconds to start: numba, OMPL, the kernels). A worker dies with its
 parent (Linux's parent-death signal), so a killed run leaves no process behind; an
 interrupted one stops its workers before it returns.
 
@@ -14,13 +16,11 @@ and the logs come back to the calling process, so no shared file system is assum
 
 from __future__ import annotations
 
+import collections
 import contextlib
-import ctypes
 import multiprocessing as mp
 import os
 import queue as queue_mod
-import signal
-import sys
 from collections.abc import Iterator, Sequence
 from typing import Any
 
@@ -32,6 +32,7 @@ from teastar_ompl.bench.experiment import (
     run_experiment,
 )
 from teastar_ompl.bench.progress import Progress
+from teastar_ompl.bench.worker import main as worker_main
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps.grid_map import GridMap
 
@@ -40,7 +41,6 @@ DASK_CONNECT_TIMEOUT = "10s"
 #: Planners whose objects the OMPL 2.0.1 wheel never frees: with them in a set, even a serial
 #: run puts each experiment in a process of its own.
 LEAKING_PLANNERS = frozenset({"BITstar"})
-_PR_SET_PDEATHSIG = 1
 
 
 def failure(task: ExperimentTask, exc: BaseException | str) -> ExperimentFailure:
@@ -63,54 +63,53 @@ def _serial(
 
 
 # -- a fresh process per experiment --------------------------------------------------------------
-def _die_with_parent() -> None:
-    """Ask Linux to kill this process when its parent dies (no-op elsewhere)."""
-    if sys.platform.startswith("linux"):
-        with contextlib.suppress(OSError, AttributeError):
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+class _Worker:
+    """A worker process and the experiment it is running (None: idle)."""
 
+    def __init__(
+        self, ctx: Any, wid: int, results: Any, setup: tuple[Any, ...], max_tasks: int
+    ) -> None:
+        self.inbox = ctx.SimpleQueue()
+        self.process = ctx.Process(
+            target=worker_main,
+            args=(wid, os.getpid(), self.inbox, results, max_tasks),
+            daemon=True,
+        )
+        self.process.start()
+        self.inbox.put(setup)  # the map and the log level, once the worker is safe
+        self.task: ExperimentTask | None = None
+        self.left = max_tasks
 
-def _child(task: ExperimentTask, grid_map: GridMap, results: Any, log_level: Any) -> None:
-    """A worker process: run one experiment, report its runs and its outcome, exit."""
-    import ompl.util as ou
-
-    _die_with_parent()
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides about Ctrl-C
-    ou.setLogLevel(log_level)  # as the parent's: a spawned process starts afresh
-    try:
-        outcome: Outcome = run_experiment(task, grid_map, on_run=lambda: results.put(("run",)))
-    except Exception as exc:
-        outcome = failure(task, exc)
-    results.put(("done", outcome))
-    results.close()
-    results.join_thread()  # the outcome is in the pipe
-    # No interpreter teardown: nanobind would report the objects OMPL's wheel never frees.
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(0)
+    def give(self, task: ExperimentTask) -> None:
+        self.task = task
+        self.left -= 1
+        self.inbox.put(task)
 
 
 def _processes(
-    tasks: Sequence[ExperimentTask], grid_map: GridMap, workers: int, progress: Progress
+    tasks: Sequence[ExperimentTask],
+    grid_map: GridMap,
+    workers: int,
+    progress: Progress,
+    tasks_per_worker: int,
 ) -> Iterator[Outcome]:
     import ompl.util as ou
 
     ctx = mp.get_context("spawn")
     results = ctx.Queue()
-    log_level = ou.getLogLevel()  # an enum that pickles
-    waiting = list(tasks)
-    running: dict[str, tuple[Any, ExperimentTask]] = {}
-    reported: set[str] = set()
+    setup = (grid_map, ou.getLogLevel())  # the log level: an enum that pickles
+    pending = collections.deque(tasks)
+    pool: dict[int, _Worker] = {}
+    next_id = 0
     try:
-        while waiting or running:
-            while waiting and len(running) < workers:
-                task = waiting.pop(0)
-                process = ctx.Process(
-                    target=_child, args=(task, grid_map, results, log_level), daemon=True
-                )
-                process.start()
-                running[task.case.name] = (process, task)
+        while pending or any(w.task is not None for w in pool.values()):
+            for worker in pool.values():  # idle workers with experiments left take the next
+                if worker.task is None and worker.left > 0 and pending:
+                    worker.give(pending.popleft())
+            while pending and len(pool) < workers:
+                pool[next_id] = worker = _Worker(ctx, next_id, results, setup, tasks_per_worker)
+                worker.give(pending.popleft())
+                next_id += 1
             try:
                 message = results.get(timeout=0.2)
             except queue_mod.Empty:
@@ -118,25 +117,31 @@ def _processes(
             if message is not None and message[0] == "run":
                 progress.run_done()
             elif message is not None:
-                outcome = message[1]
-                reported.add(outcome.case)
+                _, wid, outcome = message
+                worker = pool[wid]
+                worker.task = None
+                if worker.left == 0:  # done with its share: a fresh one takes over
+                    worker.process.join()
+                    del pool[wid]
                 yield outcome
-            for case, (process, task) in list(running.items()):
-                if case in reported:
-                    process.join()
-                    del running[case]
-                elif not process.is_alive() and results.empty():
+            for wid, worker in list(pool.items()):
+                if not worker.process.is_alive() and results.empty():
                     # it ended without a word: a crash in C++ (segfault, abort)
-                    del running[case]
-                    yield failure(task, f"worker process died (exit code {process.exitcode})")
-    finally:  # interrupted, or the consumer stopped: end the workers now
-        for process, _ in running.values():
-            if process.is_alive():
-                process.terminate()
-        for process, _ in running.values():
-            process.join(timeout=5)
-            if process.is_alive():
-                process.kill()
+                    del pool[wid]
+                    if worker.task is not None:
+                        code = worker.process.exitcode
+                        yield failure(worker.task, f"worker process died (exit code {code})")
+    finally:  # finished, interrupted, or the consumer stopped: end the workers now
+        for worker in pool.values():
+            if worker.process.is_alive():
+                worker.inbox.put(None)
+        for worker in pool.values():
+            worker.process.join(timeout=0.5 if worker.task is None else 0)
+            if worker.process.is_alive():
+                worker.process.terminate()
+                worker.process.join(timeout=5)
+            if worker.process.is_alive():
+                worker.process.kill()
         results.close()
         results.join_thread()
 
@@ -195,7 +200,9 @@ def execute(
         return _dask(tasks, grid_map, scheduler, progress)
     leaks = any(spec.type in LEAKING_PLANNERS for task in tasks for spec in task.planners)
     if workers > 1 or leaks:
-        return _processes(tasks, grid_map, workers, progress)
+        # a leaking planner's memory returns whole only when its process ends
+        per_worker = 1 if leaks else len(tasks)
+        return _processes(tasks, grid_map, workers, progress, per_worker)
     return _serial(tasks, grid_map, progress)
 
 
