@@ -22,6 +22,7 @@ import hashlib
 import math
 import os
 import re
+import resource
 import socket
 import tempfile
 import threading
@@ -75,6 +76,7 @@ class ExperimentResult:
     paths: dict[str, dict[str, Any]]
     wall_s: float
     worker: str
+    max_rss_mb: float = 0.0  # the process's peak memory when the experiment ended
 
 
 @dataclass(frozen=True)
@@ -294,4 +296,5 @@ def run_experiment(
             paths=paths,
             wall_s=time.perf_counter() - t0,
             worker=f"{socket.gethostname()}:{os.getpid()}",
+            max_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         )

@@ -193,6 +193,7 @@ def _store(
         "goal": list(task.case.goal),
         "wall_s": round(result.wall_s, 4),
         "worker": result.worker,
+        "max_rss_mb": round(result.max_rss_mb, 1),
         "at": _now(),
     }
 
