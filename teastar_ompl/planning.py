@@ -27,6 +27,10 @@ Cell = tuple[int, int]
 # Candidate cells for joining a point to the grid: its own cell, then the 8 around it.
 _AROUND = [(0, 0)] + [(dc, dr) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dc or dr]
 
+# Above this many cells one numpy call converts them faster than a loop (measured: 34 -> 10 us
+# for 78 points; 5.2 -> 7.7 us for 11). Planners call path_points on every solve.
+_VECTORISED_CENTRES = 15
+
 # One search grid per map, for as long as the map lives (a GridMap is immutable, so the grid
 # never goes stale). Kept here, not on the map, so maps pickle as what they are.
 _SEARCH_GRIDS: weakref.WeakKeyDictionary[GridMap, SearchGrid] = weakref.WeakKeyDictionary()
@@ -115,8 +119,11 @@ def path_points(
 ) -> list[Point]:
     """The world path: the start point, the centres of ``cells``, the goal point (repeated
     points dropped)."""
-    centre = grid_map.cell_center
-    points = [tuple(start_xy), *(centre(c, r) for c, r in cells.tolist()), tuple(goal_xy)]
+    if len(cells) > _VECTORISED_CENTRES:
+        centres = [tuple(p) for p in grid_map.cell_centers(cells).tolist()]
+    else:
+        centres = [grid_map.cell_center(c, r) for c, r in cells.tolist()]
+    points = [tuple(start_xy), *centres, tuple(goal_xy)]
     out = [points[0]]
     for p in points[1:]:
         if p != out[-1]:

@@ -269,11 +269,12 @@ class GridPlanner(ob.Planner):
             slices += 1
             if status != SearchStatus.RUNNING:
                 break
-            if ptc():
+            if ptc():  # keep the search: a later solve of the same query resumes it
+                key = (id(prep.grid), start, goal_cell)
+                self._pending = PendingSearch(key, search, prep.grid.workspace.owner)
                 run["grid expansions INTEGER"] = search.expansions
                 run["grid slices INTEGER"] = slices
                 return Status.TIMEOUT
-        self._pending = None
         result = search.result(turns_only=True)
         self._record(run, result, grid_map, slices)
         if not result.found:
@@ -319,13 +320,15 @@ class GridPlanner(ob.Planner):
         """The search a timed-out solve left for the same query, if no other search has taken
         the grid's workspace since; else a new one."""
         grid = prep.grid
-        key = (id(grid), start, goal)
         pending = self._pending
-        if pending is not None and pending.key == key and grid.workspace.owner is pending.owner:
+        self._pending = None
+        if (
+            pending is not None
+            and pending.key == (id(grid), start, goal)
+            and grid.workspace.owner is pending.owner
+        ):
             return pending.search
-        search = self._search(grid, start, goal, prep.kernel_settings)
-        self._pending = PendingSearch(key, search, grid.workspace.owner)
-        return search
+        return self._search(grid, start, goal, prep.kernel_settings)
 
     def _search(
         self,
@@ -362,10 +365,19 @@ class GridPlanner(ob.Planner):
         then the valid part is added as an approximate solution."""
         si, plane = self._si, prep.plane
         path = og.PathGeometric(si)
+        if prep.exact and not plane.se2:  # the common case, per point as lean as it gets
+            state = si.allocState()
+            append = path.append
+            for x, y in points:
+                state[0] = x
+                state[1] = y
+                append(state)  # append copies the state
+            pdef.addSolutionPath(path, False, 0.0, self.getName())
+            return Status.EXACT_SOLUTION
         poses = _poses(points, start_yaw, goal_yaw) if plane.se2 else [(*p, 0.0) for p in points]
         prev, cur = si.allocState(), si.allocState()
         plane.set(prev, *poses[0])
-        path.append(prev)  # append copies the state
+        path.append(prev)
         for pose in poses[1:]:
             plane.set(cur, *pose)
             if not prep.exact and not si.checkMotion(prev, cur):
