@@ -70,17 +70,17 @@ def measure(n: int) -> dict[str, list[float]]:
     ou.setLogLevel(ou.LOG_NONE)
     grid_map, todo = tasks(n)
     quiet = Progress(0, 0, enabled=False)
-    one_process = []
-    for outcome in _serial(todo, grid_map, quiet):
-        assert isinstance(outcome, ExperimentResult), outcome
-        one_process.append(rss_mb())
-    caller, workers = [], []
-    fresh = [dataclasses.replace(t, case=dataclasses.replace(t.case, name=f"f{t.case.name}"))
-             for t in todo]  # fmt: skip
-    for outcome in execute(fresh, grid_map, progress=quiet):
+    caller, workers = [], []  # first, while this process has run no experiment itself
+    for outcome in execute(todo, grid_map, progress=quiet):
         assert isinstance(outcome, ExperimentResult), outcome
         caller.append(rss_mb())
         workers.append(outcome.max_rss_mb)
+    one_process = []
+    again = [dataclasses.replace(t, case=dataclasses.replace(t.case, name=f"s{t.case.name}"))
+             for t in todo]  # fmt: skip
+    for outcome in _serial(again, grid_map, quiet):
+        assert isinstance(outcome, ExperimentResult), outcome
+        one_process.append(rss_mb())
     return {"one process": one_process, "caller": caller, "workers": workers}
 
 

@@ -22,7 +22,6 @@ import hashlib
 import math
 import os
 import re
-import resource
 import socket
 import tempfile
 import threading
@@ -158,6 +157,18 @@ def _median_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
     """The run of median length (the lower one for an even count)."""
     ordered = sorted(runs, key=lambda r: (r["length"], r["run"]))
     return ordered[(len(ordered) - 1) // 2]
+
+
+def _peak_memory_mb() -> float:
+    """This process's peak resident memory (Linux's VmHWM; getrusage's maxrss would carry the
+    parent's over into a spawned worker); 0 where unknown."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0.0
 
 
 SOLVE_TIME = "solve time REAL"
@@ -296,5 +307,5 @@ def run_experiment(
             paths=paths,
             wall_s=time.perf_counter() - t0,
             worker=f"{socket.gethostname()}:{os.getpid()}",
-            max_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+            max_rss_mb=_peak_memory_mb(),
         )
