@@ -235,7 +235,7 @@ def _cmd_scen(args: argparse.Namespace) -> int:
     summary, runs = run_scenarios(grid_map, scenarios, args.planner, **settings)
     summary = {"planner": args.planner, "scen": str(args.scen), "map": str(map_path), **summary}
     if paths_file:
-        write_atomically(paths_file, lambda tmp: write_paths(tmp, runs))
+        write_atomically(paths_file, lambda tmp: write_paths(tmp, grid_map, runs))
     if args.json:
         print(_json(summary))
     else:

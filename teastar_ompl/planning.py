@@ -18,7 +18,15 @@ import numpy as np
 
 from teastar_ompl.errors import QueryError
 from teastar_ompl.maps.grid_map import GridMap
-from teastar_ompl.search import KERNELS, SearchGrid, SearchResult, TeastarResult, astar, teastar
+from teastar_ompl.search import (
+    KERNELS,
+    SearchGrid,
+    SearchResult,
+    TeastarResult,
+    astar,
+    jps,
+    teastar,
+)
 from teastar_ompl.search.line_of_sight import point_segment_clear
 from teastar_ompl.search.settings import kernel_settings
 
@@ -106,12 +114,12 @@ def segment_checker(grid_map: GridMap, grid: SearchGrid) -> Callable[[Point, Poi
     return clear
 
 
+_SEARCHES = {"astar": astar, "jps": jps, "teastar": teastar}
+
+
 def run_search(grid: SearchGrid, planner: str, start: Cell, goal: Cell, **settings: Any) -> Any:
-    """Run kernel ``planner`` ("astar", "teastar", ...) between two cells."""
-    settings = kernel_settings(planner, settings)
-    if planner == "astar":
-        return astar(grid, start, goal, **settings)
-    return teastar(grid, start, goal, **settings)
+    """Run kernel ``planner`` ("astar", "jps", "teastar") between two cells."""
+    return _SEARCHES[planner](grid, start, goal, **kernel_settings(planner, settings))
 
 
 def path_points(

@@ -1,4 +1,5 @@
-"""Solving Moving AI scenario files and checking the lengths against their optimal ones."""
+"""Solving Moving AI scenario files in one compiled call, and checking the lengths against the
+files' optimal ones."""
 
 from __future__ import annotations
 
@@ -9,84 +10,98 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.maps.scenarios import Scenario
 from teastar_ompl.planning import run_search, search_grid
-from teastar_ompl.search import SearchResult
+from teastar_ompl.search import BatchResult, solve_many
 
 #: Scenario files print lengths with 6 to 8 significant digits.
 LENGTH_RTOL = 1e-5
 
 
 @dataclass(frozen=True)
-class ScenarioRun:
-    """One scenario solved: the scenario and the search's result (cells, x = col, y = row)."""
+class ScenarioRuns:
+    """Scenarios solved by one planner: the scenarios, in order, and the batch's arrays
+    (cells: x = col, y = row)."""
 
-    scenario: Scenario
-    result: SearchResult
+    scenarios: tuple[Scenario, ...]
+    planner: str
+    settings: dict[str, Any]
+    batch: BatchResult
 
     @property
-    def optimal(self) -> bool:
-        """Whether the length matches the file's optimal length (relative 1e-5)."""
-        return self.result.found and math.isclose(
-            self.result.length, self.scenario.optimal_length, rel_tol=LENGTH_RTOL, abs_tol=1e-9
+    def optimal_lengths(self) -> np.ndarray:
+        """The files' optimal lengths."""
+        return np.array([s.optimal_length for s in self.scenarios], dtype=np.float64)
+
+    @property
+    def optimal(self) -> np.ndarray:
+        """Whether each length matches the file's optimal length (relative 1e-5)."""
+        return self.batch.found & np.isclose(
+            self.batch.lengths, self.optimal_lengths, rtol=LENGTH_RTOL, atol=1e-9
         )
+
+    def straight_lengths(self) -> np.ndarray:
+        """TEA*: each straight segment's length, start to S (0 where the proximity check sent
+        the query to a plain search)."""
+        starts = np.array([s.start for s in self.scenarios], dtype=np.float64).reshape(-1, 2)
+        lengths = np.hypot(*(self.batch.switch - starts).T)
+        return np.where(self.batch.mode == "astar", 0.0, lengths)
+
+    def summary(self) -> dict[str, Any]:
+        """Counts, the mean length ratio and the kernels' total time and expansions."""
+        found, lengths, optimum = self.batch.found, self.batch.lengths, self.optimal_lengths
+        mismatched = found & ~self.optimal
+        rated = found & (optimum > 0)
+        time_s = float(self.batch.times_s.sum())
+        expansions = int(self.batch.expansions.sum())
+        return {
+            "scenarios": len(self.scenarios),
+            "solved": int(found.sum()),
+            "optimal": int(self.optimal.sum()),
+            "mismatches": int(mismatched.sum()),
+            "shorter": int((mismatched & (lengths < optimum)).sum()),
+            "longer": int((mismatched & (lengths > optimum)).sum()),
+            "mean_length_ratio": float(np.mean(lengths[rated] / optimum[rated]))
+            if rated.any()
+            else math.nan,
+            "search_time_s": time_s,
+            "expansions": expansions,
+            "ns_per_expansion": time_s / expansions * 1e9 if expansions else math.nan,
+        }
 
 
 def run_scenarios(
     grid_map: GridMap, scenarios: Sequence[Scenario], planner: str, **settings: Any
-) -> tuple[dict[str, Any], list[ScenarioRun]]:
-    """Solve each scenario with ``planner``; returns a summary and the runs.
+) -> tuple[dict[str, Any], ScenarioRuns]:
+    """Solve every scenario with ``planner`` ("astar", "jps", "teastar") in one compiled call
+    (`teastar_ompl.search.solve_many`); returns the summary and the runs.
 
-    The summary's ``search_time_s`` is the kernels' own time (no loading; call
-    `teastar_ompl.search.warm_up` first to keep compilation out of it).
+    The summary's ``search_time_s`` is the sum of the queries' own times inside the compiled
+    loop (no loading; call `teastar_ompl.search.warm_up` first to keep compilation out).
     """
+    queries = np.array([(*s.start, *s.goal) for s in scenarios], dtype=np.int64).reshape(-1, 4)
+    batch = solve_many(search_grid(grid_map), queries, planner, **settings)
+    runs = ScenarioRuns(tuple(scenarios), planner, dict(settings), batch)
+    return runs.summary(), runs
+
+
+def write_paths(path: str | Path, grid_map: GridMap, runs: ScenarioRuns) -> None:
+    """One JSON line per scenario: ``start, goal, length, optimal, optimal_length, path`` (the
+    path's turning points in cells, start first and goal last; empty when unsolved). The batch
+    keeps no paths, so each scenario is solved again, one by one, for its path."""
     grid = search_grid(grid_map)
-    runs = [
-        ScenarioRun(s, run_search(grid, planner, s.start, s.goal, **settings)) for s in scenarios
-    ]
-    solved = sum(r.result.found for r in runs)
-    optimal = sum(r.optimal for r in runs)
-    mismatched = [r for r in runs if r.result.found and not r.optimal]
-    time_s = sum(r.result.time_s for r in runs)
-    expansions = sum(r.result.expansions for r in runs)
-    found = [r for r in runs if r.result.found and r.scenario.optimal_length > 0]
-    ratio = (
-        sum(r.result.length / r.scenario.optimal_length for r in found) / len(found)
-        if found
-        else math.nan
-    )
-    summary = {
-        "scenarios": len(runs),
-        "solved": solved,
-        "optimal": optimal,
-        "mismatches": len(mismatched),
-        "shorter": sum(r.result.length < r.scenario.optimal_length for r in mismatched),
-        "longer": sum(r.result.length > r.scenario.optimal_length for r in mismatched),
-        "mean_length_ratio": ratio,
-        "search_time_s": time_s,
-        "expansions": expansions,
-        "ns_per_expansion": time_s / expansions * 1e9 if expansions else math.nan,
-    }
-    return summary, runs
-
-
-def write_paths(path: str | Path, runs: Sequence[ScenarioRun]) -> None:
-    """One JSON line per run: ``start, goal, length, optimal, path`` (the path's turning points
-    in the scenario's cell coordinates, start first and goal last; empty when unsolved)."""
     with open(path, "w", encoding="utf-8") as out:
-        for run in runs:
-            r = run.result
-            out.write(
-                json.dumps(
-                    {
-                        "start": list(run.scenario.start),
-                        "goal": list(run.scenario.goal),
-                        "length": r.length if r.found else None,
-                        "optimal": run.optimal,
-                        "optimal_length": run.scenario.optimal_length,
-                        "path": r.waypoints.tolist(),
-                    }
-                )
-                + "\n"
-            )
+        for scenario, optimal in zip(runs.scenarios, runs.optimal, strict=True):
+            r = run_search(grid, runs.planner, scenario.start, scenario.goal, **runs.settings)
+            record = {
+                "start": list(scenario.start),
+                "goal": list(scenario.goal),
+                "length": r.length if r.found else None,
+                "optimal": bool(optimal),
+                "optimal_length": scenario.optimal_length,
+                "path": r.waypoints.tolist(),
+            }
+            out.write(json.dumps(record) + "\n")

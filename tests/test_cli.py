@@ -176,3 +176,26 @@ def test_the_installed_command_runs_as_a_module(tmp_path: Path) -> None:
         timeout=120,
     )
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1
+
+
+# -- jump point search ---------------------------------------------------------------------------
+def test_jps_on_the_command_line(capsys) -> None:
+    """--planner jps and TEA* with --search jps: the same optimal lengths as A*."""
+    code, out, _ = run(capsys, "scen", DATA / "arena2.map.scen", "--planner", "jps", "--json")
+    summary = json.loads(out)
+    assert code == 0 and summary["optimal"] == summary["scenarios"] == 910
+    code, out, _ = run(capsys, "scen", DATA / "arena2.map.scen", "--search", "jps", "--json")
+    with_jps = json.loads(out)
+    code, out, _ = run(capsys, "scen", DATA / "arena2.map.scen", "--json")
+    with_astar = json.loads(out)
+    assert with_jps["mean_length_ratio"] == pytest.approx(with_astar["mean_length_ratio"])
+    assert with_jps["expansions"] < with_astar["expansions"] / 10
+    code, out, _ = run(
+        capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5", "--planner",
+        "jps", "--json",
+    )  # fmt: skip
+    assert code == 0 and json.loads(out)["path_length"] == pytest.approx(363.92388153, rel=1e-6)
+    assert "8-connected only" in bad_input(
+        capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5",
+        "--search", "jps", "--connectivity", "4",
+    )  # fmt: skip

@@ -17,7 +17,7 @@ from scipy.sparse.csgraph import dijkstra
 from teastar_ompl.errors import QueryError, TeastarError
 from teastar_ompl.maps import GridMap
 from teastar_ompl.maps.scenarios import read_scenarios
-from teastar_ompl.search import AstarSearch, SearchGrid, SearchStatus
+from teastar_ompl.search import AstarSearch, SearchGrid, SearchStatus, teastar
 from teastar_ompl.search.batch import solve_many
 from teastar_ompl.search.bitrows import packed
 from teastar_ompl.search.jps_search import (
@@ -189,7 +189,7 @@ def test_jps_reports_no_path_same_cell_and_bad_input() -> None:
         jps(grid, (3, 0), (6, 4))
     with pytest.raises(QueryError, match=r"goal cell \(7, 4\) is outside"):
         jps(grid, (0, 0), (7, 4))
-    with pytest.raises(TeastarError, match="8-connected only"):
+    with pytest.raises(TeastarError, match="connectivity=4: must be one of 8"):
         jps(grid, (0, 0), (1, 1), connectivity=4)
     with pytest.raises(TeastarError, match="weight"):
         jps(grid, (0, 0), (1, 1), weight=0.5)
@@ -211,10 +211,13 @@ def test_switch_search_chooses_the_search_from_s() -> None:
     assert isinstance(j, JpsSearch)
     j.step()
     assert j.result().length == pytest.approx(jps(grid, (11, 107), (273, 207)).length)
-    with pytest.raises(TeastarError, match="A\\* only"):
-        switch_search(grid, (11, 107), (273, 207), search="jps", precompute_heuristic=True)
-    with pytest.raises(TeastarError, match="unknown search"):
-        switch_search(grid, (11, 107), (273, 207), search="dijkstra")
+    # TEA*'s settings are checked together, before any search is built
+    with pytest.raises(TeastarError, match="search='astar' only"):
+        teastar(grid, (11, 107), (273, 207), search="jps", precompute_heuristic=True)
+    with pytest.raises(TeastarError, match="8-connected only"):
+        teastar(grid, (11, 107), (273, 207), search="jps", connectivity=4)
+    with pytest.raises(TeastarError, match="must be one of astar, jps"):
+        teastar(grid, (11, 107), (273, 207), search="dijkstra")
 
 
 # -- memory and the lazy heap ---------------------------------------------------------------------

@@ -24,6 +24,7 @@ from teastar_ompl.maps import GridMap, read_scenarios
 from teastar_ompl.maps.scenarios import sample_scenarios
 from teastar_ompl.planners import (
     GridAstar,
+    GridJPS,
     PixelMotionValidator,
     TEAstar,
     make_setup,
@@ -37,7 +38,7 @@ ou.setLogLevel(ou.LOG_NONE)
 ARENA = GridMap.load(DATA / "arena2.map")
 ARENA_SCENARIOS = read_scenarios(DATA / "arena2.map.scen")
 S = ob.PlannerStatus
-OURS = (GridAstar, TEAstar)
+OURS = (GridAstar, TEAstar, GridJPS)
 
 
 def world(grid_map: GridMap, cell: tuple[int, int]) -> tuple[float, float]:
@@ -287,7 +288,11 @@ def serpentine(n: int, period: int = 2) -> np.ndarray:
 
 @pytest.mark.parametrize("planner_class", OURS)
 def test_budget_on_a_3000_maze(planner_class: type) -> None:
-    occ = serpentine(3000, period=12)
+    if planner_class is GridJPS:  # JPS runs a corridor in one jump: many short ones instead
+        occ = np.random.default_rng(3).random((3000, 3000)) < 0.2
+        occ[0, 0] = occ[2999, 2999] = False  # start and goal
+    else:
+        occ = serpentine(3000, period=12)
     occ[2998, 2998:] = occ[2999, 2998] = True  # seal the goal: the search floods the maze
     grid_map = GridMap(occ)
     ss = make_setup(grid_map)
@@ -313,7 +318,8 @@ def test_timed_out_search_resumes(planner_class: type) -> None:
     grid_map = GridMap(serpentine(60))
     ss = make_setup(grid_map)
     set_query(ss, (0.5, 59.5), (59.5, 0.5))
-    planner = planner_class(ss.getSpaceInformation(), slice_expansions=200)
+    slice_expansions = 5 if planner_class is GridJPS else 200  # JPS: 58 jump points in all
+    planner = planner_class(ss.getSpaceInformation(), slice_expansions=slice_expansions)
     ss.setPlanner(planner)
     stop = ob.plannerAlwaysTerminatingCondition()
     expansions = []

@@ -163,7 +163,8 @@ def test_a_rotated_map_plans_the_turned_query(tmp_path: Path, yaw: float) -> Non
 # -- image formats ---------------------------------------------------------------------------
 @pytest.mark.parametrize("extension", [".ppm", ".pgm", ".pbm", ".webp", ".bmp", ".tiff", ".jp2"])
 def test_every_format_opencv_reads_loads(tmp_path: Path, extension: str) -> None:
-    maze = np.full((20, 30, 3), 255, np.uint8)
+    channels = () if extension in (".pgm", ".pbm") else (3,)  # those two are gray only
+    maze = np.full((20, 30, *channels), 255, np.uint8)
     maze[5:15, 10] = 0  # a black wall, as OMPL's demo mazes draw them
     path = tmp_path / f"maze{extension}"
     params = [cv2.IMWRITE_WEBP_QUALITY, 101] if extension == ".webp" else []

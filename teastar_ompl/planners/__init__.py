@@ -12,7 +12,7 @@ Planning on a map::
   one compiled supercover walk; OMPL's sampling validator lets segments slip through
   one-pixel diagonal walls). ``motion_validator="discrete"`` keeps OMPL's instead;
   ``space="se2"`` plans a mobile robot's poses (x, y, yaw) instead of points.
-* `TEAstar` and `GridAstar` are `ompl.base.Planner` subclasses: settings as keyword
+* `TEAstar`, `GridAstar` and `GridJPS` are `ompl.base.Planner` subclasses: settings as keyword
   arguments or attributes (``connectivity``, ``weight``, ``precompute_heuristic``,
   ``slice_expansions``, ``resolution``; TEA*: ``proximity``, ``search``). They plan on the map
   behind a `make_setup` SpaceInformation, or discretise the (x, y) of any other bounded 2-D
@@ -34,6 +34,7 @@ scripts (the ``teastar`` command does).
 """
 
 from teastar_ompl.planners.grid_astar import GridAstar
+from teastar_ompl.planners.grid_jps import GridJPS
 from teastar_ompl.planners.grid_planner import GridPlanner
 from teastar_ompl.planners.space import make_setup, set_query
 from teastar_ompl.planners.teastar import TEAstar
@@ -41,6 +42,7 @@ from teastar_ompl.planners.validity import PixelMotionValidator, PixelValidityCh
 
 __all__ = [
     "GridAstar",
+    "GridJPS",
     "GridPlanner",
     "PixelMotionValidator",
     "PixelValidityChecker",

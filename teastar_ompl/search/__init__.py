@@ -1,4 +1,5 @@
-"""Search kernels on binary grids: A*, TEA* and supercover line of sight (no OMPL here).
+"""Search kernels on binary grids: A*, jump point search, TEA*, supercover line of sight, and
+whole lists of queries in one compiled call (no OMPL here).
 
 The hot loops are compiled with numba (cached on disk, so only the first run compiles); the
 Python layer validates input, keeps the workspace and shapes the results. Settings are
@@ -13,6 +14,10 @@ from teastar_ompl._lazy import lazy_exports
 _EXPORTS = {
     "AstarSearch": "astar_search",
     "astar": "astar_search",
+    "BatchResult": "batch",
+    "solve_many": "batch",
+    "JpsSearch": "jps_search",
+    "jps": "jps_search",
     "line_cells": "line_of_sight",
     "line_clear": "line_of_sight",
     "point_segment_clear": "line_of_sight",
@@ -40,6 +45,8 @@ def warm_up() -> None:
     import numpy as np
 
     from teastar_ompl.search.astar_search import astar
+    from teastar_ompl.search.batch import solve_many
+    from teastar_ompl.search.jps_search import jps
     from teastar_ompl.search.line_of_sight import point_segment_clear
     from teastar_ompl.search.search_grid import SearchGrid
     from teastar_ompl.search.teastar_search import teastar
@@ -48,4 +55,14 @@ def warm_up() -> None:
     for connectivity in (4, 8):
         astar(grid, (0, 0), (2, 2), connectivity=connectivity, precompute_heuristic=True)
         teastar(grid, (0, 0), (2, 2), proximity=0.0, connectivity=connectivity)
+    jps(grid, (0, 0), (2, 2))
+    teastar(grid, (0, 0), (2, 2), proximity=0.0, search="jps")
     point_segment_clear(grid, 0.5, 0.5, 2.5, 0.5)
+    query = np.array([[0, 0, 2, 2]])
+    for planner, extra in (
+        ("astar", {}),
+        ("jps", {}),
+        ("teastar", {}),
+        ("teastar", {"search": "jps"}),
+    ):
+        solve_many(grid, query, planner, **extra)

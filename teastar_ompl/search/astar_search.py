@@ -15,8 +15,8 @@ import time
 from typing import Any
 
 import numpy as np
-from numba import njit
 
+from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.result import SearchResult, SearchStatus, not_found
 from teastar_ompl.search.search_grid import (
     CTL_EXPANSIONS,
@@ -38,7 +38,9 @@ from teastar_ompl.search.settings import (
 
 SQRT2 = math.sqrt(2.0)
 # The hot loops index with unsigned integers: numba then skips its negative-index wrap-around
-# branch on every access, which measured 20-25% of the A* time.
+# branch on every access, which measured 20-25% of the A* time. They also run without numba's
+# reference counting (``_nrt=False``: they allocate nothing), which took a third or more of
+# their time in increfs and decrefs of the arrays they are handed.
 U = np.uint64
 # Keys are (1 - TIE) g + h: among equal f the deeper node wins, which saves many expansions on
 # open maps. It is weighted A* with w = 1 / (1 - TIE), so lengths stay within 1e-10 of optimal.
@@ -53,7 +55,7 @@ RUNNING, FOUND, NO_PATH = (
 )
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _h(c, r, gc, gr, eight, weight):
     dx = abs(c - gc)
     dy = abs(r - gr)
@@ -64,7 +66,7 @@ def _h(c, r, gc, gr, eight, weight):
     return weight * (dx + dy)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _sift_up(heap_node, heap_key, heap_pos, i, node, key):
     while i > 0:
         p = (i - 1) >> 2
@@ -80,7 +82,7 @@ def _sift_up(heap_node, heap_key, heap_pos, i, node, key):
     heap_pos[U(node)] = i
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _pop(heap_node, heap_key, heap_pos, size):
     """Remove the heap's top; ``size`` is the size before removal."""
     top = heap_node[0]
@@ -125,7 +127,7 @@ def _pop(heap_node, heap_key, heap_pos, size):
     return top
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def fill_heuristic(blocked, stride, goal, eight, weight, hfull):
     """Write the heuristic of every free cell (the paper's conventional A* does this first)."""
     gc = goal % stride
@@ -135,7 +137,7 @@ def fill_heuristic(blocked, stride, goal, eight, weight, hfull):
             hfull[v] = _h(v % stride, v // stride, gc, gr, eight, weight)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def astar_begin(
     stride, g, stamp, state, heap_pos, heap_node, heap_key, ctl, start, goal, eight, weight, hfull
 ):
@@ -158,7 +160,7 @@ def astar_begin(
     ctl[CTL_EXPANSIONS] = 0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def astar_run(
     moves,
     stride,
@@ -188,7 +190,6 @@ def astar_run(
     gr = goal // stride
     ndirs = 8 if eight else 4
     use_table = hfull.size > 0
-    off = DROW * stride + DCOL
     done = 0
     status = RUNNING
     while done < max_expansions:
@@ -209,7 +210,7 @@ def astar_run(
         for d in range(ndirs):
             if not (legal >> d) & 1:
                 continue
-            v = u + off[d]
+            v = u + (DROW[d] * stride + DCOL[d])
             ng = gu + (SQRT2 if d >= 4 else 1.0)
             if stamp[U(v)] != cur:  # first seen in this search: a new heap entry
                 stamp[U(v)] = cur

@@ -7,83 +7,39 @@ an LLVM declaration (`_clock_ns`): numba has no ``time`` functions in nopython m
 ctypes function pointer would stop the kernel from being cached, whereas a declared C symbol is
 resolved again when the cached code is loaded. One call costs about 20 ns (vDSO).
 
-numba's cache checks only the file of the function it compiles, but this file's kernels hold
-compiled copies of the A*, JPS and line kernels of other files: `_watch_kernel_files` makes a
-change to any of those recompile these too, instead of running stale code.
+This file's kernels hold compiled copies of the A*, JPS and line kernels of other files; the
+package's cache locator (`_kernel_cache`) makes an edit to any of them recompile these too.
 """
 
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, types
+from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from teastar_ompl.errors import QueryError, TeastarError
+from teastar_ompl.errors import QueryError
+from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.astar_search import astar_begin, astar_run, fill_heuristic
 from teastar_ompl.search.bitrows import packed
-from teastar_ompl.search.jps_search import FOUND, jps_begin, jps_run, jps_settings
+from teastar_ompl.search.jps_search import FOUND, jps_begin, jps_run
 from teastar_ompl.search.line_of_sight import trace_centres
 from teastar_ompl.search.search_grid import CTL_EXPANSIONS, CTL_STAMP, SearchGrid
+from teastar_ompl.search.settings import kernel_settings
 from teastar_ompl.search.teastar_search import switch_index
 
 #: TEA* modes by code, as `TeastarResult.mode` names them.
 MODES = ("astar", "straight", "switched")
-PLANNERS = ("astar", "jps", "teastar")
-SEARCHES = ("astar", "jps")
 _MONOTONIC = {"linux": 1, "darwin": 6}.get(sys.platform)  # CLOCK_MONOTONIC's number
 _STAMP_WRAP = np.iinfo(np.uint32).max
 _NO_TABLE = np.empty(0, dtype=np.float64)
-#: The files whose kernels this file's kernels compile in.
-KERNEL_FILES = (
-    "astar_search.py",
-    "jps_search.py",
-    "line_of_sight.py",
-    "search_grid.py",
-    "teastar_search.py",
-)
-
-
-def _watch_kernel_files() -> None:
-    """Stamp this file's cache entries with the kernel files' stamps too (numba alone stamps
-    them with this file's), so an edit to any of them recompiles this file's kernels."""
-    try:
-        from numba.core import caching
-
-        bases = (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator)
-        classes = caching.CacheImpl._locator_classes
-    except (ImportError, AttributeError):  # another numba: its own stamps, as before
-        return
-    here = Path(__file__).resolve()
-    watched = [here.with_name(name) for name in KERNEL_FILES]
-
-    def locator(base: type) -> type:
-        class WatchingLocator(base):
-            @classmethod
-            def from_function(cls, py_func: Any, py_file: str) -> Any:
-                if Path(py_file).resolve() != here:
-                    return None
-                return super().from_function(py_func, py_file)
-
-            def get_source_stamp(self) -> Any:
-                stamps = tuple((os.stat(p).st_mtime, os.stat(p).st_size) for p in watched)
-                return super().get_source_stamp(), stamps
-
-        return WatchingLocator
-
-    classes[:0] = [locator(base) for base in bases]
-
-
-_watch_kernel_files()
 
 
 @intrinsic
@@ -318,39 +274,17 @@ class BatchResult:
 
 
 def batch_settings(planner: str, settings: dict[str, Any]) -> dict[str, Any]:
-    """``settings`` checked for ``planner``, defaults filled in; TeastarError if bad."""
-    from teastar_ompl.search import DEFAULT_PROXIMITY  # the package's, wherever it lives
-
-    if planner not in PLANNERS:
-        raise TeastarError(f"unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
-    allowed = {
-        "astar": {"connectivity", "weight", "precompute_heuristic"},
-        "jps": {"connectivity", "weight"},
-        "teastar": {"proximity", "search", "connectivity", "weight", "precompute_heuristic"},
-    }[planner]
-    unknown = sorted(set(settings) - allowed)
-    if unknown:
-        raise TeastarError(f"{planner} takes no setting {unknown[0]!r}")
-    out = {
-        "search": "jps" if planner == "jps" else "astar",
-        "connectivity": 8,
-        "weight": 1.0,
-        "precompute_heuristic": False,
-        "proximity": DEFAULT_PROXIMITY,
-    } | settings
-    if out["search"] not in SEARCHES:
-        raise TeastarError(f"unknown search {out['search']!r}; choose 'astar' or 'jps'")
-    if out["search"] == "jps":
-        out["weight"] = jps_settings(out["connectivity"], out["weight"])
-        if out["precompute_heuristic"]:
-            raise TeastarError("precompute_heuristic applies to A* only, not to jump point search")
-    elif out["connectivity"] not in (4, 8):
-        raise TeastarError(f"connectivity must be 4 or 8, got {out['connectivity']}")
-    elif not (math.isfinite(out["weight"]) and out["weight"] >= 1.0):
-        raise TeastarError(f"heuristic weight must be a number >= 1, got {out['weight']}")
-    if not (math.isfinite(out["proximity"]) and out["proximity"] >= 0):
-        raise TeastarError(f"proximity threshold must be a number >= 0, got {out['proximity']}")
-    return out
+    """``settings`` checked for ``planner`` (`settings.kernel_settings`), with the keys the
+    compiled loop reads filled in; SettingError if bad."""
+    checked = kernel_settings(planner, settings)
+    search = "jps" if planner == "jps" else checked.get("search", "astar")
+    return {
+        "search": search,
+        "connectivity": checked["connectivity"],
+        "weight": checked["weight"],
+        "precompute_heuristic": checked.get("precompute_heuristic", False),
+        "proximity": checked.get("proximity", 0.0),
+    }
 
 
 def check_queries(grid: SearchGrid, queries: np.ndarray) -> np.ndarray:

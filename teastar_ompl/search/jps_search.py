@@ -29,10 +29,9 @@ import time
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
-from teastar_ompl.errors import TeastarError
+from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.astar_search import AstarSearch
 from teastar_ompl.search.bitrows import FRONT, PackedGrid, packed
 from teastar_ompl.search.result import SearchResult, SearchStatus, not_found, turning_points
@@ -47,6 +46,7 @@ from teastar_ompl.search.search_grid import (
     DROW,
     SearchGrid,
 )
+from teastar_ompl.search.settings import kernel_settings
 
 SQRT2 = math.sqrt(2.0)
 U = np.uint64  # unsigned indices: numba skips its negative-index check (see astar_search)
@@ -554,14 +554,8 @@ def _turn(u, v, stride):
 
 # -- Python driver ------------------------------------------------------------------------------
 def jps_settings(connectivity: int = 8, weight: float = 1.0) -> float:
-    """The checked heuristic weight; TeastarError for a setting JPS cannot take."""
-    if connectivity != 8:
-        raise TeastarError(
-            f"jump point search is 8-connected only, got connectivity {connectivity}"
-        )
-    if not (isinstance(weight, (int, float)) and math.isfinite(weight) and weight >= 1.0):
-        raise TeastarError(f"heuristic weight must be a number >= 1, got {weight}")
-    return float(weight)
+    """The checked heuristic weight; SettingError for a setting JPS cannot take."""
+    return kernel_settings("jps", {"connectivity": connectivity, "weight": weight})["weight"]
 
 
 class JpsSearch:
@@ -577,7 +571,7 @@ class JpsSearch:
 
     Raises:
         QueryError: a start or goal outside the grid or blocked.
-        TeastarError: a bad setting.
+        SettingError: a bad setting.
     """
 
     def __init__(
@@ -632,8 +626,9 @@ class JpsSearch:
         self.time_s += time.perf_counter() - t0
         return SearchStatus(int(status))
 
-    def result(self) -> SearchResult:
-        """The outcome; call once `step` has returned FOUND or NO_PATH."""
+    def result(self, turns_only: bool = True) -> SearchResult:
+        """The outcome; call once `step` has returned FOUND or NO_PATH. The path is its
+        turning points whatever ``turns_only`` says (jump points are turning points)."""
         status = self.status
         if status == SearchStatus.RUNNING:
             raise RuntimeError("the search has not finished; call step() until it does")
@@ -665,13 +660,8 @@ def switch_search(
     **settings: Any,
 ) -> AstarSearch | JpsSearch:
     """The search TEA* runs from its switching point: ``search="astar"`` (the paper's) or
-    ``"jps"``; ``settings`` (connectivity, weight) as those searches take them."""
-    if search == "astar":
-        return AstarSearch(
-            grid, switch, goal, precompute_heuristic=precompute_heuristic, **settings
-        )
+    ``"jps"``; ``settings`` (connectivity, weight) as those searches take them (TEA*'s
+    settings are checked together, `settings.kernel_settings`)."""
     if search == "jps":
-        if precompute_heuristic:
-            raise TeastarError("precompute_heuristic applies to A* only, not to search='jps'")
         return JpsSearch(grid, switch, goal, **settings)
-    raise TeastarError(f"unknown search {search!r}; choose 'astar' or 'jps'")
+    return AstarSearch(grid, switch, goal, precompute_heuristic=precompute_heuristic, **settings)

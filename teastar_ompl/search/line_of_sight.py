@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.search_grid import SearchGrid
 
 # How close two boundary crossings must be to count as one vertex crossing; conservative for
@@ -22,7 +22,7 @@ _VERTEX_TOL = 1e-9
 U = np.uint64
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)  # allocates nothing: no reference counting
 def trace_centres(blocked, stride, c0, r0, c1, r1, out):
     """Walk the cells touched by the segment between the centres of (c0, r0) and (c1, r1).
 
@@ -79,7 +79,7 @@ def centres_clear(blocked, stride, c0, r0, c1, r1):
     return trace_centres(blocked, stride, c0, r0, c1, r1, np.empty(0, dtype=np.int64))[1]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _cell_of(v, n):
     # points on the far edge of the map belong to its last cell
     c = math.floor(v)
@@ -88,7 +88,7 @@ def _cell_of(v, n):
     return c
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)  # the motion validator's: every motion check
 def segment_clear(blocked, stride, width, height, x0, y0, x1, y1):
     """Whether the segment between two points is clear; coordinates in cell units.
 

@@ -7,7 +7,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+
+from teastar_ompl.search._kernel_cache import njit
 
 
 class SearchStatus(enum.IntEnum):

@@ -10,9 +10,9 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numba import njit
 
 from teastar_ompl.errors import MapError, QueryError
+from teastar_ompl.search._kernel_cache import njit
 
 #: ``ctl`` slots shared by the A* kernels (an int64 array keeps kernel state between slices).
 CTL_STAMP, CTL_HEAP_SIZE, CTL_START, CTL_GOAL, CTL_STATUS, CTL_EXPANSIONS = range(6)

@@ -51,12 +51,18 @@ SEARCH = Setting(
     "astar",
     "TEA*: the search from the switching point, A* (the paper's) or jump point search",
     str,
-    choices=("astar",),
+    choices=("astar", "jps"),
+)
+
+#: Jump point search moves in 8 directions only (the setting is there so that A*'s pass).
+JPS_CONNECTIVITY = Setting(
+    "connectivity", 8, "grid moves: jump point search is 8-connected", int, choices=(8,)
 )
 
 #: Each kernel's settings, in the order ``--help`` and the docs list them.
 KERNEL_SETTINGS: dict[str, tuple[Setting, ...]] = {
     "astar": (CONNECTIVITY, WEIGHT, PRECOMPUTE_HEURISTIC),
+    "jps": (JPS_CONNECTIVITY, WEIGHT),
     "teastar": (PROXIMITY, SEARCH, CONNECTIVITY, WEIGHT, PRECOMPUTE_HEURISTIC),
 }
 #: Every kernel setting once, for the command line.
@@ -91,4 +97,10 @@ def _check(kernel: str, given: Mapping[str, Any]) -> dict[str, Any]:
     declared = KERNEL_SETTINGS.get(kernel)
     if declared is None:
         raise SettingError(f"unknown planner {kernel!r}; choose from {', '.join(KERNELS)}")
-    return parse_settings(declared, given, kernel)
+    settings = parse_settings(declared, given, kernel)
+    if settings.get("search") == "jps":  # TEA* from S: what JPS takes
+        if settings["connectivity"] != 8:
+            raise SettingError(f"{kernel}: search='jps' is 8-connected only, not connectivity 4")
+        if settings["precompute_heuristic"]:
+            raise SettingError(f"{kernel}: precompute_heuristic applies to search='astar' only")
+    return settings

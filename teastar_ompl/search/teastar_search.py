@@ -14,9 +14,10 @@ import time
 from typing import Any
 
 import numpy as np
-from numba import njit
 
+from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.astar_search import AstarSearch
+from teastar_ompl.search.jps_search import JpsSearch, switch_search
 from teastar_ompl.search.line_of_sight import centres_clear, trace_centres
 from teastar_ompl.search.result import SearchStatus, TeastarResult
 from teastar_ompl.search.search_grid import SearchGrid
@@ -51,7 +52,9 @@ class TeastarSearch:
     Args:
         grid: the grid (its workspace serves one search at a time).
         proximity: below this start-goal distance (cells), plan with plain A*.
-        search: the search from S: ``"astar"`` (the paper's).
+        search: the search from S (and for close queries): ``"astar"`` (the paper's) or
+            ``"jps"`` (jump point search: 8-connected, the same optimal lengths, far faster
+            on open maps).
         connectivity, weight, precompute_heuristic: settings of the A* parts (`AstarSearch`).
 
     The projection and collision phases run in the constructor (they are one line walk);
@@ -87,7 +90,7 @@ class TeastarSearch:
             },
         )
         proximity = checked.pop("proximity")
-        checked.pop("search")
+        search = checked.pop("search")
         start, goal = (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1]))
         grid.require_free("start", start)
         grid.require_free("goal", goal)
@@ -95,14 +98,14 @@ class TeastarSearch:
         self.phase_times = {"proximity": 0.0, "projection": 0.0, "collision": 0.0, "astar": 0.0}
         self.switch: tuple[int, int] | None = None
         self.mode = "astar"
-        self._astar: AstarSearch | None = None
+        self._astar: AstarSearch | JpsSearch | None = None  # the search (A* or JPS)
         settings = checked
 
         near = math.dist(start, goal) < proximity
         t1 = time.perf_counter()
         self.phase_times["proximity"] = t1 - t0
         if near:
-            self._astar = AstarSearch(grid, start, goal, **settings)
+            self._astar = switch_search(grid, start, goal, search=search, **settings)
             self.phase_times["astar"] = time.perf_counter() - t1
             return
 
@@ -118,7 +121,7 @@ class TeastarSearch:
         self.mode, self.switch = "switched", grid.cell(s)
         t3 = time.perf_counter()
         self.phase_times["collision"] = t3 - t2
-        self._astar = AstarSearch(grid, self.switch, goal, **settings)
+        self._astar = switch_search(grid, self.switch, goal, search=search, **settings)
         self.phase_times["astar"] = time.perf_counter() - t3
 
     @property
