@@ -59,8 +59,11 @@ def tasks(n: int) -> tuple[GridMap, list[ExperimentTask]]:
         (r0, c0), (r1, c1) = free[rng.integers(len(free), size=2)]
         start, goal = grid_map.cell_center(int(c0), int(r0)), grid_map.cell_center(int(c1), int(r1))
         case = Case(f"e{i:03d}", start, goal)
-        out.append(ExperimentTask(problem, case, spec, "memory", 1, 0.1, 4096.0, 1,
-                                  experiment_seed(1, case.name)))  # fmt: skip
+        out.append(
+            ExperimentTask(
+                problem, case, spec, "memory", 1, 0.1, 4096.0, 1, experiment_seed(1, case.name)
+            )
+        )
     return grid_map, out
 
 
@@ -76,8 +79,10 @@ def measure(n: int) -> dict[str, list[float]]:
         caller.append(rss_mb())
         workers.append(outcome.max_rss_mb)
     one_process = []
-    again = [dataclasses.replace(t, case=dataclasses.replace(t.case, name=f"s{t.case.name}"))
-             for t in todo]  # fmt: skip
+    again = [
+        dataclasses.replace(t, case=dataclasses.replace(t.case, name=f"s{t.case.name}"))
+        for t in todo
+    ]
     for outcome in _serial(again, grid_map, quiet):
         assert isinstance(outcome, ExperimentResult), outcome
         one_process.append(rss_mb())

@@ -230,10 +230,12 @@ WAYS = (
     ("`ss.solve(1.0)`", "threaded, period 10 ms, 1 ms sleeps"),
     ("`ss.solve(5.0)`", "threaded, period 50 ms, 1 ms sleeps"),
     ("`planner.solve(timedPlannerTerminationCondition(5))`", "non-threaded"),
-    ("`planner.solve(timedPlannerTerminationCondition(5, 0.1))`, then `del ptc`",
-     "threaded, period 100 ms, 1 ms sleeps"),
+    (
+        "`planner.solve(timedPlannerTerminationCondition(5, 0.1))`, then `del ptc`",
+        "threaded, period 100 ms, 1 ms sleeps",
+    ),
     ("`ompl.tools.Benchmark`: `time REAL` - own", "`solve(ptc, 0.1)` in Benchmark's run thread"),
-)  # fmt: skip
+)
 SS_TIMES = {0: 0.5, 1: 0.999, 2: 1.0, 3: 5.0}
 
 

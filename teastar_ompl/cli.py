@@ -61,9 +61,11 @@ def join_point_arguments(argv: Sequence[str]) -> list[str]:
         arg = argv[i]
         if arg in _POINT_OPTIONS and i + 1 < len(argv):
             nxt = argv[i + 1]
-            pair = i + 2 < len(argv) and re.fullmatch(_NUMBER, nxt) and re.fullmatch(
-                _NUMBER, argv[i + 2]
-            )  # fmt: skip
+            pair = (
+                i + 2 < len(argv)
+                and re.fullmatch(_NUMBER, nxt)
+                and re.fullmatch(_NUMBER, argv[i + 2])
+            )
             if pair:
                 out.append(f"{arg}={nxt},{argv[i + 2]}")
                 i += 3

@@ -61,8 +61,9 @@ def plan(path: str | Path, *more: str, start: str = "1.5,1.5", goal: str = "6.5,
     return ["plan", str(path), "--start", start, "--goal", goal, *more]
 
 
-def bench(folder: Path, problem_body: str = GOOD_PROBLEM, planner_body: str = GOOD_PLANNERS,
-          *more: str) -> list:  # fmt: skip
+def bench(
+    folder: Path, problem_body: str = GOOD_PROBLEM, planner_body: str = GOOD_PLANNERS, *more: str
+) -> list:
     return [
         "bench",
         str(problem(folder, problem_body)),

@@ -186,6 +186,7 @@ def test_plots_are_pictures(serial: Path) -> None:
     names = sorted(p.name for p in (serial / "plots").iterdir())
     assert names == [
         "length.png",
+        "ompl-time.png",
         "paths-across.png",
         "paths-corner.png",
         "success.png",

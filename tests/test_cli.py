@@ -191,11 +191,59 @@ def test_jps_on_the_command_line(capsys) -> None:
     assert with_jps["mean_length_ratio"] == pytest.approx(with_astar["mean_length_ratio"])
     assert with_jps["expansions"] < with_astar["expansions"] / 10
     code, out, _ = run(
-        capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5", "--planner",
-        "jps", "--json",
-    )  # fmt: skip
+        capsys,
+        "plan",
+        ARENA2,
+        "--start",
+        "11.5,101.5",
+        "--goal",
+        "273.5,1.5",
+        "--planner",
+        "jps",
+        "--json",
+    )
     assert code == 0 and json.loads(out)["path_length"] == pytest.approx(363.92388153, rel=1e-6)
     assert "8-connected only" in bad_input(
-        capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5",
-        "--search", "jps", "--connectivity", "4",
-    )  # fmt: skip
+        capsys,
+        "plan",
+        ARENA2,
+        "--start",
+        "11.5,101.5",
+        "--goal",
+        "273.5,1.5",
+        "--search",
+        "jps",
+        "--connectivity",
+        "4",
+    )
+
+
+def test_bench_prints_only_what_was_asked(tmp_path: Path) -> None:
+    """No OMPL log (BIT*'s rename warning), no nanobind leak report at exit, nothing with
+    --quiet but the two result lines: through the console script, as a user runs it."""
+    (tmp_path / "s.toml").write_text('[planners.BITstar]\ntype = "BITstar"\n')
+    (tmp_path / "p.toml").write_text(
+        f'map = "{ARENA2}"\n[cases.a]\nstart = [11.5, 101.5]\ngoal = [273.5, 1.5]\n'
+    )
+    argv = [
+        "bench",
+        str(tmp_path / "p.toml"),
+        "--planners",
+        str(tmp_path / "s.toml"),
+        "--runs",
+        "1",
+        "--time",
+        "0.2",
+        "--out",
+        str(tmp_path / "out"),
+        "--quiet",
+        "--no-plots",
+    ]
+    done = subprocess.run(
+        [sys.executable, "-c", "from teastar_ompl.cli import run; run()", *argv],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0 and done.stderr == "", done.stderr[-2000:]
+    assert len(done.stdout.splitlines()) == 2, done.stdout

@@ -271,9 +271,16 @@ def test_a_heap_of_one_entry_a_free_cell_is_enough() -> None:
     ws.next_stamp(object())
     jps_begin(grid.stride, *arrays, grid.index(0, 0), grid.index(59, 39), 1.0)
     status = jps_run(
-        grid.blocked, grid.moves, bits.rows, bits.cols, bits.lines, grid.stride, *arrays,
-        1.0, 1 << 62,
-    )  # fmt: skip
+        grid.blocked,
+        grid.moves,
+        bits.rows,
+        bits.cols,
+        bits.lines,
+        grid.stride,
+        *arrays,
+        1.0,
+        1 << 62,
+    )
     found = status == int(SearchStatus.FOUND)
     assert found == math.isfinite(truth)
     if found:

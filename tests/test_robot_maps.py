@@ -125,8 +125,19 @@ def test_the_robot_radius_is_not_more_than_needed() -> None:
 
 
 def test_robot_radius_on_the_command_line_and_in_make_setup(capsys) -> None:
-    code = main(["plan", str(TURTLEBOT), "--start", "-2,-0.5", "--goal", "1.8,0.6",
-                 "--robot-radius", "0.2", "--json"])  # fmt: skip
+    code = main(
+        [
+            "plan",
+            str(TURTLEBOT),
+            "--start",
+            "-2,-0.5",
+            "--goal",
+            "1.8,0.6",
+            "--robot-radius",
+            "0.2",
+            "--json",
+        ]
+    )
     assert code == 0 and '"solved": true' in capsys.readouterr().out
     ss = make_setup(GridMap.load(TURTLEBOT), robot_radius=0.2)
     set_query(ss, A, B)

@@ -37,8 +37,9 @@ def write_inputs(tmp_path: Path, cases: int = 2, runs: int = 2, time_limit: floa
 
 
 def bench(problem: Path, planners: Path, out: Path, **options: object):
-    return run_bench(load_problem(problem), load_planner_set(planners), out, seed=5,
-                     progress=False, **options)  # fmt: skip
+    return run_bench(
+        load_problem(problem), load_planner_set(planners), out, seed=5, progress=False, **options
+    )
 
 
 def command(*argv: str, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -67,8 +68,17 @@ def test_a_damaged_log_is_run_again_not_trusted(tmp_path: Path, damage: str) -> 
         log.write_text(folder.log_path(out, "c1").read_text())
     # The hang was OMPL's log reader spinning at the end of a cut file: a process of its own
     # with a timeout, so a regression fails instead of hanging the suite.
-    done = command("bench", str(problem), "--planners", str(planners), "--out", str(out),
-                   "--quiet", "--no-plots", timeout=120)  # fmt: skip
+    done = command(
+        "bench",
+        str(problem),
+        "--planners",
+        str(planners),
+        "--out",
+        str(out),
+        "--quiet",
+        "--no-plots",
+        timeout=120,
+    )
     assert done.returncode == 0, done.stderr
     assert "1 experiments run, 1 already finished" in done.stdout
     assert folder.check_log(log, "c0", 2) is None
@@ -122,8 +132,18 @@ def test_killed_runs_leave_no_process_and_resume(tmp_path: Path, how: signal.Sig
     problem, planners = write_inputs(tmp_path, cases=6, runs=3, time_limit=2.0)
     (tmp_path / "s.toml").write_text('[planners.RRTstar]\ntype = "RRTstar"\n')
     out = tmp_path / "out"
-    argv = ["bench", str(problem), "--planners", str(planners), "--out", str(out), "--quiet",
-            "--no-plots", "--workers", "2"]  # fmt: skip
+    argv = [
+        "bench",
+        str(problem),
+        "--planners",
+        str(planners),
+        "--out",
+        str(out),
+        "--quiet",
+        "--no-plots",
+        "--workers",
+        "2",
+    ]
     code = "from teastar_ompl.cli import run; run()"
     proc = subprocess.Popen([sys.executable, "-c", code, *argv], stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
@@ -209,8 +229,19 @@ def test_a_huge_cell_size_costs_no_memory(tmp_path: Path, capsys) -> None:
     import numpy as np
 
     cv2.imwrite(str(tmp_path / "m.png"), np.full((8, 8), 255, np.uint8))
-    code = main(["plan", str(tmp_path / "m.png"), "--start", "1,1", "--goal", "7,7",
-                 "--cell-size", "1e6", "--json"])  # fmt: skip
+    code = main(
+        [
+            "plan",
+            str(tmp_path / "m.png"),
+            "--start",
+            "1,1",
+            "--goal",
+            "7,7",
+            "--cell-size",
+            "1e6",
+            "--json",
+        ]
+    )
     out, err = capsys.readouterr()
     assert code == 0 and err == "" and json.loads(out)["solved"]
 

@@ -1,5 +1,6 @@
-"""Benchmark figures in ``DIR/plots/``: box plots of time and path length per case, success
-rates, and per case each planner's median-length path over the map.
+"""Benchmark figures in ``DIR/plots/``: box plots of solve time (``time.png``), OMPL's time
+(``ompl-time.png``) and path length per case, success rates, and per case each planner's
+median-length path over the map.
 
 The paths are the benchmark's own: `experiment.run_experiment` copies each exact solution in a
 post-run event and keeps, per planner, the run of median length (``logs/<case>.paths.json``);
@@ -50,8 +51,9 @@ def _light(color: str, share: float = 0.6) -> tuple[float, float, float]:
 def box_plots(
     runs: Sequence[RunRow], metric: str, out: Path, *, length_scale: float = 1.0, unit: str = ""
 ) -> Path:
-    """One panel per case with a box per planner: ``metric`` ``"time"`` (all runs, log scale)
-    or ``"length"`` (solved runs)."""
+    """One panel per case with a box per planner: ``metric`` ``"solve_time"`` (the planner's
+    own work) or ``"time"`` (OMPL's Benchmark measure), over all runs on a log scale, or
+    ``"length"`` (solved runs)."""
     cases, planners = _order(runs)
     colors = _colors(planners)
     ncols = min(_COLUMNS, len(cases))
@@ -62,7 +64,9 @@ def box_plots(
         data, labels = [], []
         for p in planners:
             group = [r for r in runs if r.experiment == case and r.planner == p]
-            if metric == "time":
+            if metric == "solve_time":
+                values = [r.solve_time for r in group if r.solve_time is not None]
+            elif metric == "time":
                 values = [r.time for r in group]
             else:
                 values = [r.length * length_scale for r in group if r.length is not None]
@@ -73,7 +77,7 @@ def box_plots(
             patch.set_facecolor(_light(colors[p]))
         ax.set_xticks(range(1, len(labels) + 1), labels, rotation=45, ha="right", fontsize=7)
         ax.set_title(case, fontsize=8)
-        if metric == "time":
+        if metric in ("time", "solve_time"):
             ax.set_yscale("log")
             # plain numbers: the default 10^x labels go through mathtext, a second a figure
             ax.yaxis.set_major_locator(ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
@@ -82,7 +86,10 @@ def box_plots(
         ax.tick_params(axis="y", labelsize=7)
     for ax in axes.flat[len(cases) :]:
         ax.set_visible(False)
-    what = "time (s)" if metric == "time" else f"path length ({unit or 'world units'})"
+    what = {
+        "solve_time": "solve time (s), the planner's own work",
+        "time": "OMPL's time (s), with its termination-condition thread",
+    }.get(metric, f"path length ({unit or 'world units'})")
     fig.suptitle(f"{what} per case", fontsize=10)
     fig.tight_layout()
     return save_figure(fig, out)
@@ -161,7 +168,8 @@ def draw_plots(
     runs = read_runs(db)
     out = bench_dir / "plots"
     written = [
-        box_plots(runs, "time", out / "time.png"),
+        box_plots(runs, "solve_time", out / "time.png"),
+        box_plots(runs, "time", out / "ompl-time.png"),
         box_plots(runs, "length", out / "length.png", length_scale=length_scale, unit=unit),
         success_plot(runs, out / "success.png"),
     ]

@@ -26,9 +26,7 @@ MAX_TIME_LIMIT = 86400.0
 MAX_RUNS = 100_000
 DEFAULT_MEMORY_MB = 4096.0
 
-RUNS = Setting(
-    "runs", 10, "runs per planner and case", int, low=1, high=MAX_RUNS
-)  # fmt: skip
+RUNS = Setting("runs", 10, "runs per planner and case", int, low=1, high=MAX_RUNS)
 TIME_LIMIT = Setting(
     "time_limit",
     5.0,
@@ -40,8 +38,9 @@ TIME_LIMIT = Setting(
     flag="--time",
 )
 WORKERS = Setting("workers", 1, "run experiments in N processes at a time", int, low=1, high=256)
-SEED = Setting("seed", None, "base random seed (default: random, recorded)", int, low=0,
-               high=2**63 - 1)  # fmt: skip
+SEED = Setting(
+    "seed", None, "base random seed (default: random, recorded)", int, low=0, high=2**63 - 1
+)
 SAMPLE = Setting(
     "sample", None, ".scen: K scenarios spread over its buckets", int, low=1, high=1_000_000
 )

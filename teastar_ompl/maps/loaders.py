@@ -42,9 +42,29 @@ from teastar_ompl.values import point, positive, probability, real
 
 #: Extensions OpenCV's image readers use (others are read as images too, by content).
 IMAGE_EXTENSIONS = (
-    ".png", ".pgm", ".ppm", ".pnm", ".pbm", ".pam", ".pfm", ".jpg", ".jpeg", ".jpe", ".jp2",
-    ".bmp", ".dib", ".tif", ".tiff", ".webp", ".avif", ".exr", ".hdr", ".pic", ".sr", ".ras",
-)  # fmt: skip
+    ".png",
+    ".pgm",
+    ".ppm",
+    ".pnm",
+    ".pbm",
+    ".pam",
+    ".pfm",
+    ".jpg",
+    ".jpeg",
+    ".jpe",
+    ".jp2",
+    ".bmp",
+    ".dib",
+    ".tif",
+    ".tiff",
+    ".webp",
+    ".avif",
+    ".exr",
+    ".hdr",
+    ".pic",
+    ".sr",
+    ".ras",
+)
 YAML_EXTENSIONS = (".yaml", ".yml")
 POLYGON_EXTENSIONS = (".wkt", ".geojson", ".json")
 MOVINGAI_EXTENSION = ".map"
