@@ -418,7 +418,9 @@ def build_parser() -> argparse.ArgumentParser:
         default=Path("results/reproduce"),
         help="output folder (default: results/reproduce)",
     )
-    p.add_argument("--runs", type=int, default=20, help="repeats per planner and case")
+    p.add_argument(
+        "--runs", type=int, default=200, help="repeats per planner and case (default: 200)"
+    )
     p.set_defaults(run=_cmd_reproduce)
 
     p = sub.add_parser("bench", help="OMPL benchmark: every planner of a set on every case")

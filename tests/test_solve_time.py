@@ -86,12 +86,12 @@ def medians(db: Path, column: str) -> dict[tuple[str, str], float]:
 @pytest.fixture(scope="module")
 def paper_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("paper")
-    return bench(folder, resolve("paper-cases", "maps"), OURS_AND_OMPLS, runs=9, time_limit=1.0)
+    return bench(folder, resolve("paper-cases", "maps"), OURS_AND_OMPLS, runs=30, time_limit=1.0)
 
 
 def test_every_run_of_every_planner_has_a_solve_time(paper_db: Path) -> None:
     runs = rows(paper_db, PER_RUN)
-    assert len(runs) == 4 * 6 * 9
+    assert len(runs) == 4 * 6 * 30
     for planner, case, time, solve, grid_solve, _ in runs:
         assert solve is not None and 0 < solve <= time, (planner, case, time, solve)
         if planner in ("geometric_TEAstar", "geometric_GridAstar"):
@@ -104,13 +104,14 @@ def test_every_run_of_every_planner_has_a_solve_time(paper_db: Path) -> None:
 
 @pytest.mark.parametrize("case", [f"case{i}" for i in range(1, 7)])
 def test_solve_time_ranks_the_paper_cases_as_the_kernels_do(paper_db: Path, case: str) -> None:
-    """Where the kernels differ clearly (by a quarter or more), solve time ranks the two
+    """Where the kernels differ clearly (by a third or more: a solve around the kernel costs
+    some tens of microseconds, which a loaded machine can double), solve time ranks the two
     planners the same way."""
     kernel = medians(paper_db, "grid_search_time")
     solve = medians(paper_db, "solve_time")
     tea, astar = kernel[("TEAstar", case)], kernel[("GridAstar", case)]
-    if max(tea, astar) < 1.25 * min(tea, astar):
-        pytest.skip(f"{case}: the kernels are within 25 % of each other ({tea:.2e}, {astar:.2e})")
+    if max(tea, astar) < 1.35 * min(tea, astar):
+        pytest.skip(f"{case}: the kernels are within 35 % of each other ({tea:.2e}, {astar:.2e})")
     assert (solve[("TEAstar", case)] < solve[("GridAstar", case)]) == (tea < astar)
 
 

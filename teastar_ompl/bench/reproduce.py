@@ -240,7 +240,7 @@ def draw_figures(
     return written
 
 
-def reproduce(problem_path: str | Path, out: str | Path, runs: int = 20) -> tuple[str, Path]:
+def reproduce(problem_path: str | Path, out: str | Path, runs: int = 200) -> tuple[str, Path]:
     """Measure, write ``table2.csv``, ``table2.md`` and ``figures/`` under ``out``; returns
     the Markdown table and the output folder."""
     if runs < 1:

@@ -86,7 +86,10 @@ class _SettingAttribute:
 
     def __set__(self, planner: Any, value: Any) -> None:
         name = self.setting.name
-        checked = parse_settings((self.setting,), {name: value}, planner.NAME)[name]
+        self.store(planner, parse_settings((self.setting,), {name: value}, planner.NAME)[name])
+
+    def store(self, planner: Any, checked: Any) -> None:
+        """Keep an already checked value."""
         planner.__dict__[self.slot] = checked
         planner.__dict__["_prepared"] = None
 
@@ -145,7 +148,7 @@ class GridPlanner(ob.Planner):
         super().__init__(si, self.NAME)
         values = parse_settings(self.SETTINGS, settings, self.NAME, error=SettingError)
         for name, value in values.items():
-            self.__dict__[f"_setting_{name}"] = value
+            getattr(type(self), name).store(self, value)
         space_bounds(si)  # fail now, not inside a benchmark, on a space we cannot grid
         warm_up()  # once per process: no benchmarked solve pays for loading the kernels
         self._si = si
