@@ -268,19 +268,10 @@ def test_a_heap_of_one_entry_a_free_cell_is_enough() -> None:
     arrays = list(ws.arrays)
     arrays[4] = np.empty(small, dtype=np.int32)  # heap nodes
     arrays[5] = np.empty(small, dtype=np.float64)  # heap keys
+    arrays = tuple(arrays)
     ws.next_stamp(object())
-    jps_begin(grid.stride, *arrays, grid.index(0, 0), grid.index(59, 39), 1.0)
-    status = jps_run(
-        grid.blocked,
-        grid.moves,
-        bits.rows,
-        bits.cols,
-        bits.lines,
-        grid.stride,
-        *arrays,
-        1.0,
-        1 << 62,
-    )
+    jps_begin(grid.stride, arrays, grid.index(0, 0), grid.index(59, 39), 1.0)
+    status = jps_run(grid.blocked, grid.moves, bits.bits, grid.stride, arrays, 1.0, 1 << 62)
     found = status == int(SearchStatus.FOUND)
     assert found == math.isfinite(truth)
     if found:

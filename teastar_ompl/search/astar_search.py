@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from teastar_ompl.search._kernel_cache import njit
-from teastar_ompl.search.result import SearchResult, SearchStatus, not_found
+from teastar_ompl.search.driver import KernelSearch
+from teastar_ompl.search.result import SearchResult, SearchStatus
 from teastar_ompl.search.search_grid import (
     CTL_EXPANSIONS,
     CTL_GOAL,
@@ -138,10 +139,10 @@ def fill_heuristic(blocked, stride, goal, eight, weight, hfull):
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def astar_begin(
-    stride, g, stamp, state, heap_pos, heap_node, heap_key, ctl, start, goal, eight, weight, hfull
-):
-    """Seed the open list with ``start``; the workspace's stamp must be fresh."""
+def astar_begin(stride, ws, start, goal, eight, weight, hfull):
+    """Seed the open list with ``start``; the workspace's stamp must be fresh. ``ws`` is the
+    workspace's arrays (`Workspace.arrays`)."""
+    g, stamp, state, heap_pos, heap_node, heap_key, ctl = ws
     cur = np.uint32(ctl[CTL_STAMP])
     stamp[start] = cur
     g[start] = 0.0
@@ -161,26 +162,14 @@ def astar_begin(
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def astar_run(
-    moves,
-    stride,
-    g,
-    stamp,
-    state,
-    heap_pos,
-    heap_node,
-    heap_key,
-    ctl,
-    eight,
-    weight,
-    hfull,
-    max_expansions,
-):
+def astar_run(moves, stride, ws, eight, weight, hfull, max_expansions):
     """Expand up to ``max_expansions`` nodes; returns the status (also kept in ``ctl``).
 
     ``moves`` holds each cell's legal moves as bits (see `SearchGrid.moves`), so the corner
-    rule costs one lookup an expansion rather than up to sixteen.
+    rule costs one lookup an expansion rather than up to sixteen; ``ws`` is the workspace's
+    arrays (`Workspace.arrays`).
     """
+    g, stamp, state, heap_pos, heap_node, heap_key, ctl = ws
     if ctl[CTL_STATUS] != RUNNING:
         return ctl[CTL_STATUS]
     cur = np.uint32(ctl[CTL_STAMP])
@@ -267,7 +256,7 @@ def extract_path(state, stride, start, goal, turns_only):
 _NO_TABLE = np.empty(0, dtype=np.float64)
 
 
-class AstarSearch:
+class AstarSearch(KernelSearch):
     """A resumable A* search from ``start`` to ``goal`` (cells as (col, row)).
 
     Args:
@@ -304,15 +293,9 @@ class AstarSearch:
                 "precompute_heuristic": precompute_heuristic,
             },
         )
-        grid.require_free("start", start)
-        grid.require_free("goal", goal)
-        self.grid = grid
+        self._claim(grid, start, goal)
         self.eight = settings["connectivity"] == 8
         self.weight = settings["weight"]
-        self._start = grid.index(*start)
-        self._goal = grid.index(*goal)
-        self._ws = grid.workspace
-        self._ws.next_stamp(self)
         ws = self._ws
         self._table = _NO_TABLE
         if settings["precompute_heuristic"]:
@@ -321,53 +304,24 @@ class AstarSearch:
                 grid.blocked, grid.stride, self._goal, self.eight, self.weight, self._table
             )
         astar_begin(
-            grid.stride, *ws.arrays, self._start, self._goal, self.eight, self.weight, self._table
+            grid.stride, ws.arrays, self._start, self._goal, self.eight, self.weight, self._table
         )
         self.time_s = time.perf_counter() - t0
 
-    @property
-    def status(self) -> SearchStatus:
-        """RUNNING until the goal is reached (FOUND) or the open list runs dry (NO_PATH)."""
-        return SearchStatus(int(self._ws.ctl[CTL_STATUS]))
-
-    @property
-    def expansions(self) -> int:
-        """Nodes expanded so far."""
-        return int(self._ws.ctl[CTL_EXPANSIONS])
-
-    def step(self, max_expansions: int = 1 << 62) -> SearchStatus:
-        """Expand up to ``max_expansions`` nodes; returns the status."""
-        if self._ws.owner is not self:
-            raise RuntimeError("another search has started on this grid since this one")
-        ws, grid = self._ws, self.grid
-        t0 = time.perf_counter()
-        status = astar_run(
+    def _run(self, max_expansions: int) -> int:
+        grid = self.grid
+        return astar_run(
             grid.moves,
             grid.stride,
-            *ws.arrays,
+            self._ws.arrays,
             self.eight,
             self.weight,
             self._table,
             max_expansions,
         )
-        self.time_s += time.perf_counter() - t0
-        return SearchStatus(int(status))
 
-    def result(self, turns_only: bool = False) -> SearchResult:
-        """The outcome; call once `step` has returned FOUND or NO_PATH. The path holds every
-        cell, or with ``turns_only`` its turning points only (what planners need)."""
-        status = self.status
-        if status == SearchStatus.RUNNING:
-            raise RuntimeError("the search has not finished; call step() until it does")
-        if status == SearchStatus.NO_PATH:
-            return not_found(self.expansions, self.time_s)
-        if self._ws.owner is not self:
-            raise RuntimeError("another search has started on this grid since this one")
-        path = extract_path(
-            self._ws.state, self.grid.stride, self._start, self._goal, bool(turns_only)
-        )
-        length = float(self._ws.g[self._goal])
-        return SearchResult(True, path, length, self.expansions, self.time_s)
+    def _path(self, turns_only: bool) -> np.ndarray:
+        return extract_path(self._ws.state, self.grid.stride, self._start, self._goal, turns_only)
 
 
 def astar(

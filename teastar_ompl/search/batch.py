@@ -74,82 +74,20 @@ def _fresh_stamp(stamp, ctl):
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def _search(
-    use_jps,
-    blocked,
-    moves,
-    rows,
-    cols,
-    lines,
-    stride,
-    g,
-    stamp,
-    state,
-    heap_pos,
-    heap_node,
-    heap_key,
-    ctl,
-    start,
-    goal,
-    eight,
-    weight,
-    hfull,
-):
-    """One whole search from ``start`` to ``goal``: (length or inf, expansions)."""
+def _search(use_jps, blocked, moves, bits, stride, ws, start, goal, eight, weight, hfull):
+    """One whole search from ``start`` to ``goal``: (length or inf, expansions). ``bits``:
+    the packed copies (JPS); ``ws``: the workspace's arrays."""
+    g, stamp, ctl = ws[0], ws[1], ws[6]
     _fresh_stamp(stamp, ctl)
     big = np.int64(1) << 62
     if use_jps:
-        jps_begin(stride, g, stamp, state, heap_pos, heap_node, heap_key, ctl, start, goal, weight)
-        status = jps_run(
-            blocked,
-            moves,
-            rows,
-            cols,
-            lines,
-            stride,
-            g,
-            stamp,
-            state,
-            heap_pos,
-            heap_node,
-            heap_key,
-            ctl,
-            weight,
-            big,
-        )
+        jps_begin(stride, ws, start, goal, weight)
+        status = jps_run(blocked, moves, bits, stride, ws, weight, big)
     else:
         if hfull.size > 0:
             fill_heuristic(blocked, stride, goal, eight, weight, hfull)
-        astar_begin(
-            stride,
-            g,
-            stamp,
-            state,
-            heap_pos,
-            heap_node,
-            heap_key,
-            ctl,
-            start,
-            goal,
-            eight,
-            weight,
-            hfull,
-        )
-        status = astar_run(
-            moves,
-            stride,
-            g,
-            stamp,
-            state,
-            heap_pos,
-            heap_node,
-            heap_key,
-            ctl,
-            eight,
-            weight,
-            hfull,
-            big,
-        )
+        astar_begin(stride, ws, start, goal, eight, weight, hfull)
+        status = astar_run(moves, stride, ws, eight, weight, hfull, big)
     length = g[goal] if status == FOUND else np.inf
     return length, ctl[CTL_EXPANSIONS]
 
@@ -161,33 +99,23 @@ def solve_kernel(
     proximity,
     blocked,
     moves,
-    rows,
-    cols,
-    lines,
+    bits,
     stride,
-    g,
-    stamp,
-    state,
-    heap_pos,
-    heap_node,
-    heap_key,
-    ctl,
+    ws,
     queries,
     eight,
     weight,
     hfull,
     cells,
-    lengths,
-    expansions,
-    times,
-    modes,
-    switches,
+    out,
 ):
-    """Solve every query (rows of start col, row, goal col, row); results into the arrays.
+    """Solve every query (rows of start col, row, goal col, row); results into ``out``:
+    (lengths, expansions, times, modes, switches).
 
     Plain search unless ``teastar``; TEA* writes each query's mode code (`MODES`) and its
     switching point (-1, -1 in plain-search mode). ``cells`` has room for the longest line.
     """
+    lengths, expansions, times, modes, switches = out
     t_prev = _clock_ns()
     for i in range(queries.shape[0]):
         c0 = queries[i, 0]
@@ -212,25 +140,7 @@ def solve_kernel(
             length, expanded = straight, 0
         else:
             length, expanded = _search(
-                use_jps,
-                blocked,
-                moves,
-                rows,
-                cols,
-                lines,
-                stride,
-                g,
-                stamp,
-                state,
-                heap_pos,
-                heap_node,
-                heap_key,
-                ctl,
-                origin,
-                goal,
-                eight,
-                weight,
-                hfull,
+                use_jps, blocked, moves, bits, stride, ws, origin, goal, eight, weight, hfull
             )
             length += straight
         lengths[i] = length
@@ -352,21 +262,15 @@ def solve_many(
         float(s["proximity"]) if teastar else 0.0,
         grid.blocked,
         grid.moves,
-        bits.rows if bits else no_bits,
-        bits.cols if bits else no_bits,
-        bits.lines if bits else 0,
+        bits.bits if bits else (no_bits, no_bits, 0),
         grid.stride,
-        *ws.arrays,
+        ws.arrays,
         q,
         s["connectivity"] == 8,
         float(s["weight"]),
         hfull,
         np.empty(grid.width + grid.height + 1 if teastar else 0, dtype=np.int64),
-        lengths,
-        expansions,
-        times,
-        modes,
-        switches,
+        (lengths, expansions, times, modes, switches),
     )
     if _MONOTONIC is None:
         times[:] = 0.0

@@ -31,15 +31,17 @@ class PackedGrid:
         rows: uint64 words; bit ``FRONT + r * stride + c`` = cell (padded col c, row r) is free.
         cols: uint64 words; bit ``FRONT + c * lines + r``, with ``lines`` the padded height.
         lines: the padded height (the column copy's line length).
+        bits: ``(rows, cols, lines)``, as the kernels take them.
     """
 
-    __slots__ = ("cols", "lines", "rows")
+    __slots__ = ("bits", "cols", "lines", "rows")
 
     def __init__(self, grid: SearchGrid) -> None:
         padded = grid.blocked.reshape(grid.height + 2, grid.stride)
         self.rows = _pack(padded.ravel())
         self.cols = _pack(padded.T.ravel())
         self.lines = grid.height + 2
+        self.bits = (self.rows, self.cols, self.lines)
 
     @property
     def nbytes(self) -> int:

@@ -34,7 +34,8 @@ from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.astar_search import AstarSearch
 from teastar_ompl.search.bitrows import FRONT, PackedGrid, packed
-from teastar_ompl.search.result import SearchResult, SearchStatus, not_found, turning_points
+from teastar_ompl.search.driver import KernelSearch
+from teastar_ompl.search.result import SearchResult, SearchStatus, turning_points
 from teastar_ompl.search.search_grid import (
     CTL_EXPANSIONS,
     CTL_GOAL,
@@ -224,27 +225,13 @@ def compact_heap(g, stamp, state, heap_node, heap_key, size, cur, goal, stride, 
 
 
 @njit(cache=True, nogil=True, _nrt=False, inline="always")
-def _relax(
-    g,
-    stamp,
-    state,
-    parent,
-    heap_node,
-    heap_key,
-    size,
-    cur,
-    goal,
-    stride,
-    weight,
-    v,
-    vc,
-    vr,
-    ng,
-    d,
-    u,
-):
-    """Offer node ``v`` = (``vc``, ``vr``) at cost ``ng``, entered moving ``d``, from ``u``;
-    returns the heap size."""
+def _relax(ws, size, search, node, ng, d, u):
+    """Offer ``node`` = (cell, col, row) at cost ``ng``, entered moving ``d``, from ``u``;
+    returns the heap size. ``ws``: the workspace's arrays; ``search``: (stamp, goal, stride,
+    weight) of the search running."""
+    g, stamp, state, parent, heap_node, heap_key, _ = ws
+    v, vc, vr = node
+    cur, goal, stride, weight = search
     if stamp[U(v)] != cur:
         stamp[U(v)] = cur
     elif ng >= g[U(v)] or state[U(v)] & CLOSED:
@@ -261,8 +248,10 @@ def _relax(
 
 # -- the kernel ---------------------------------------------------------------------------------
 @njit(cache=True, nogil=True, _nrt=False)
-def jps_begin(stride, g, stamp, state, parent, heap_node, heap_key, ctl, start, goal, weight):
-    """Seed the open list with ``start``; the workspace's stamp must be fresh."""
+def jps_begin(stride, ws, start, goal, weight):
+    """Seed the open list with ``start``; the workspace's stamp must be fresh. ``ws`` is the
+    workspace's arrays (`Workspace.arrays`; its heap positions hold the parents)."""
+    g, stamp, state, parent, heap_node, heap_key, ctl = ws
     cur = np.uint32(ctl[CTL_STAMP])
     stamp[start] = cur
     g[start] = 0.0
@@ -336,34 +325,22 @@ def _goal_cost(moves, rows, cols, lines, stride, u, xc, dx, dy):
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def jps_run(
-    blocked,
-    moves,
-    rows,
-    cols,
-    lines,
-    stride,
-    g,
-    stamp,
-    state,
-    parent,
-    heap_node,
-    heap_key,
-    ctl,
-    weight,
-    max_expansions,
-):
+def jps_run(blocked, moves, bits, stride, ws, weight, max_expansions):
     """Expand up to ``max_expansions`` jump points; returns the status (also kept in ``ctl``).
 
-    ``rows``/``cols`` are the grid's packed copies (`bitrows.PackedGrid`, ``lines`` its padded
-    height); ``parent`` is the workspace's heap-position array, which the lazy heap leaves free.
-    Cells are tracked by column and row too, so the loop divides once an expansion.
+    ``bits`` is the grid's packed copies, ``(rows, cols, lines)`` (`bitrows.PackedGrid`,
+    ``lines`` its padded height); ``ws`` the workspace's arrays, whose heap positions hold the
+    parents (the lazy heap leaves them free). Cells are tracked by column and row too, so the
+    loop divides once an expansion.
     """
+    rows, cols, lines = bits
+    g, _, state, _, heap_node, heap_key, ctl = ws
     if ctl[CTL_STATUS] != RUNNING:
         return ctl[CTL_STATUS]
     cur = np.uint32(ctl[CTL_STAMP])
     size = ctl[CTL_HEAP_SIZE]
     goal = ctl[CTL_GOAL]
+    search = (cur, goal, stride, weight)
     gc = goal % stride
     gr = goal // stride
     done = 0
@@ -393,25 +370,7 @@ def jps_run(
         if (succ >> _direction(gc - uc, gr - ur)) & 1:
             cost = _goal_cost(moves, rows, cols, lines, stride, u, xc, gc - uc, gr - ur)
             if cost >= 0.0:
-                size = _relax(
-                    g,
-                    stamp,
-                    state,
-                    parent,
-                    heap_node,
-                    heap_key,
-                    size,
-                    cur,
-                    goal,
-                    stride,
-                    weight,
-                    goal,
-                    gc,
-                    gr,
-                    gu + cost,
-                    NO_DIR,
-                    u,
-                )
+                size = _relax(ws, size, search, (goal, gc, gr), gu + cost, NO_DIR, u)
                 continue
         for d in range(4):  # straight
             if not (succ >> d) & 1:
@@ -425,25 +384,8 @@ def jps_run(
             else:
                 n = _jump_down(cols, xc, lines)
             if n > 0:
-                size = _relax(
-                    g,
-                    stamp,
-                    state,
-                    parent,
-                    heap_node,
-                    heap_key,
-                    size,
-                    cur,
-                    goal,
-                    stride,
-                    weight,
-                    u + n * (DROW[d] * stride + DCOL[d]),
-                    uc + n * DCOL[d],
-                    ur + n * DROW[d],
-                    gu + n,
-                    np.uint8(d),
-                    u,
-                )
+                jump = (u + n * (DROW[d] * stride + DCOL[d]), uc + n * DCOL[d], ur + n * DROW[d])
+                size = _relax(ws, size, search, jump, gu + n, np.uint8(d), u)
         for dd in range(4, 8):  # diagonal: walk it, pushing what its straight scans find
             if not (succ >> dd) & 1:
                 continue
@@ -465,46 +407,12 @@ def jps_run(
                 diag = k * SQRT2
                 n = _jump_up(rows, yxr, stride) if dc > 0 else _jump_down(rows, yxr, stride)
                 if n > 0:
-                    size = _relax(
-                        g,
-                        stamp,
-                        state,
-                        parent,
-                        heap_node,
-                        heap_key,
-                        size,
-                        cur,
-                        goal,
-                        stride,
-                        weight,
-                        y + n * dc,
-                        uc + (k + n) * dc,
-                        ur + k * dr,
-                        gu + (diag + n),
-                        hdir,
-                        u,
-                    )
+                    jump = (y + n * dc, uc + (k + n) * dc, ur + k * dr)
+                    size = _relax(ws, size, search, jump, gu + (diag + n), hdir, u)
                 n = _jump_up(cols, yxc, lines) if dr > 0 else _jump_down(cols, yxc, lines)
                 if n > 0:
-                    size = _relax(
-                        g,
-                        stamp,
-                        state,
-                        parent,
-                        heap_node,
-                        heap_key,
-                        size,
-                        cur,
-                        goal,
-                        stride,
-                        weight,
-                        y + n * dr * stride,
-                        uc + k * dc,
-                        ur + (k + n) * dr,
-                        gu + (diag + n),
-                        vdir,
-                        u,
-                    )
+                    jump = (y + n * dr * stride, uc + k * dc, ur + (k + n) * dr)
+                    size = _relax(ws, size, search, jump, gu + (diag + n), vdir, u)
                 if not (moves[U(y)] >> dd) & 1:
                     break
     ctl[CTL_HEAP_SIZE] = size
@@ -558,7 +466,7 @@ def jps_settings(connectivity: int = 8, weight: float = 1.0) -> float:
     return kernel_settings("jps", {"connectivity": connectivity, "weight": weight})["weight"]
 
 
-class JpsSearch:
+class JpsSearch(KernelSearch):
     """A resumable jump point search from ``start`` to ``goal`` (cells as (col, row)).
 
     Args:
@@ -584,61 +492,29 @@ class JpsSearch:
         weight: float = 1.0,
     ) -> None:
         t0 = time.perf_counter()
-        grid.require_free("start", start)
-        grid.require_free("goal", goal)
         self.weight = jps_settings(connectivity, weight)
-        self.grid = grid
+        self._claim(grid, start, goal)
         self._packed: PackedGrid = packed(grid)
-        self._start = grid.index(*start)
-        self._goal = grid.index(*goal)
-        self._ws = grid.workspace
-        self._ws.next_stamp(self)
-        jps_begin(grid.stride, *self._ws.arrays, self._start, self._goal, self.weight)
+        jps_begin(grid.stride, self._ws.arrays, self._start, self._goal, self.weight)
         self.time_s = time.perf_counter() - t0
 
-    @property
-    def status(self) -> SearchStatus:
-        """RUNNING until the goal is reached (FOUND) or the open list runs dry (NO_PATH)."""
-        return SearchStatus(int(self._ws.ctl[CTL_STATUS]))
-
-    @property
-    def expansions(self) -> int:
-        """Jump points expanded so far."""
-        return int(self._ws.ctl[CTL_EXPANSIONS])
-
-    def step(self, max_expansions: int = 1 << 62) -> SearchStatus:
-        """Expand up to ``max_expansions`` jump points; returns the status."""
-        if self._ws.owner is not self:
-            raise RuntimeError("another search has started on this grid since this one")
-        grid, p = self.grid, self._packed
-        t0 = time.perf_counter()
-        status = jps_run(
+    def _run(self, max_expansions: int) -> int:
+        grid = self.grid
+        return jps_run(
             grid.blocked,
             grid.moves,
-            p.rows,
-            p.cols,
-            p.lines,
+            self._packed.bits,
             grid.stride,
-            *self._ws.arrays,
+            self._ws.arrays,
             self.weight,
             max_expansions,
         )
-        self.time_s += time.perf_counter() - t0
-        return SearchStatus(int(status))
 
-    def result(self, turns_only: bool = True) -> SearchResult:
-        """The outcome; call once `step` has returned FOUND or NO_PATH. The path is its
-        turning points whatever ``turns_only`` says (jump points are turning points)."""
-        status = self.status
-        if status == SearchStatus.RUNNING:
-            raise RuntimeError("the search has not finished; call step() until it does")
-        if status == SearchStatus.NO_PATH:
-            return not_found(self.expansions, self.time_s)
-        if self._ws.owner is not self:
-            raise RuntimeError("another search has started on this grid since this one")
-        ws = self._ws
-        path = turning_points(jps_extract(ws.heap_pos, self.grid.stride, self._start, self._goal))
-        return SearchResult(True, path, float(ws.g[self._goal]), self.expansions, self.time_s)
+    def _path(self, turns_only: bool) -> np.ndarray:
+        # a jump point path is its turning points, whatever turns_only asks
+        return turning_points(
+            jps_extract(self._ws.heap_pos, self.grid.stride, self._start, self._goal)
+        )
 
 
 def jps(
