@@ -28,16 +28,13 @@ from teastar_ompl.search import (
     teastar,
 )
 from teastar_ompl.search.line_of_sight import point_segment_clear
+from teastar_ompl.search.polyline import frame_points
 from teastar_ompl.search.settings import kernel_settings
 
 Point = tuple[float, float]
 Cell = tuple[int, int]
 # Candidate cells for joining a point to the grid: its own cell, then the 8 around it.
 _AROUND = [(0, 0)] + [(dc, dr) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dc or dr]
-
-# Above this many cells one numpy call converts them faster than a loop (measured: 34 -> 10 us
-# for 78 points; 5.2 -> 7.7 us for 11). Planners call path_points on every solve.
-_VECTORISED_CENTRES = 15
 
 # One search grid per map, for as long as the map lives (a GridMap is immutable, so the grid
 # never goes stale). Kept here, not on the map, so maps pickle as what they are.
@@ -124,19 +121,10 @@ def run_search(grid: SearchGrid, planner: str, start: Cell, goal: Cell, **settin
 
 def path_points(
     grid_map: GridMap, start_xy: Point, cells: np.ndarray, goal_xy: Point
-) -> list[Point]:
-    """The world path: the start point, the centres of ``cells``, the goal point (repeated
-    points dropped)."""
-    if len(cells) > _VECTORISED_CENTRES:
-        centres = [tuple(p) for p in grid_map.cell_centers(cells).tolist()]
-    else:
-        centres = [grid_map.cell_center(c, r) for c, r in cells.tolist()]
-    points = [tuple(start_xy), *centres, tuple(goal_xy)]
-    out = [points[0]]
-    for p in points[1:]:
-        if p != out[-1]:
-            out.append(p)
-    return out
+) -> np.ndarray:
+    """The world path as an (n, 2) array: the start point, the centres of ``cells``, the goal
+    point (repeated points dropped). Compiled: the planners call it on every solve."""
+    return frame_points(cells, grid_map.cell_frame, start_xy, goal_xy)
 
 
 @dataclass(frozen=True)
@@ -189,7 +177,7 @@ def plan(
     if isinstance(result, TeastarResult) and result.switch is not None:
         switch = grid_map.cell_center(*result.switch)
     if result.found:
-        path = np.array(path_points(grid_map, start_xy, result.waypoints, goal_xy))
+        path = path_points(grid_map, start_xy, result.waypoints, goal_xy)
         length = float(np.hypot(*np.diff(path, axis=0).T).sum())
     else:
         path, length = np.empty((0, 2)), math.inf

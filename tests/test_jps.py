@@ -28,7 +28,7 @@ from teastar_ompl.search.jps_search import (
     jps_run,
     switch_search,
 )
-from teastar_ompl.search.result import polyline_length, turning_points
+from teastar_ompl.search.polyline import polyline_length, turning_points
 
 DATA = Path(__file__).parent / "data" / "movingai"
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "benchdata" / "movingai"

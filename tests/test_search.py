@@ -28,7 +28,7 @@ from teastar_ompl.search import (
     point_segment_clear,
     teastar,
 )
-from teastar_ompl.search.result import polyline_length, turning_points
+from teastar_ompl.search.polyline import polyline_length, turning_points
 
 
 # -- oracles ------------------------------------------------------------------------------------

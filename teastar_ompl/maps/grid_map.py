@@ -172,6 +172,17 @@ class GridMap:
         (xmin, ymin), (xmax, ymax) = corners.min(axis=0), corners.max(axis=0)
         return (float(xmin), float(ymin), float(xmax), float(ymax))
 
+    @functools.cached_property
+    def cell_frame(self) -> np.ndarray:
+        """The numbers that place cell centres in the world, for compiled code:
+        ``[origin x, origin y, resolution, height, cos yaw, sin yaw, rotated (0 or 1)]``
+        (`teastar_ompl.search.polyline.FRAME_FIELDS`)."""
+        rotated = self.yaw != 0.0
+        c, s = (math.cos(self.yaw), math.sin(self.yaw)) if rotated else (1.0, 0.0)
+        frame = np.array([*self.origin, self.resolution, self.height, c, s, float(rotated)])
+        frame.flags.writeable = False
+        return frame
+
     def to_world(self, points: Any) -> np.ndarray:
         """(n, 2) map-frame points (from the lower-left corner, unrotated) in the world."""
         points = np.asarray(points, dtype=np.float64).reshape(-1, 2)

@@ -44,13 +44,16 @@ from teastar_ompl.planners.space import (
     space_bounds,
 )
 from teastar_ompl.planning import Point, join_cell, path_points, search_grid
-from teastar_ompl.search import SearchGrid, SearchResult, SearchStatus, warm_up
+from teastar_ompl.search import SearchGrid, SearchStatus, warm_up
 from teastar_ompl.search.settings import KERNEL_SETTINGS
 from teastar_ompl.values import Setting, parse_settings
 
 Status = ob.PlannerStatus
 # Goal samples to try before INVALID_GOAL (a GoalState has one, a region many).
 _GOAL_ATTEMPTS = 100
+# States `setup` allocates for the paths (a solve adds more for a longer path): allocating one
+# costs about a microsecond, and the paper's and most Moving AI paths have fewer points.
+_POOLED_STATES = 128
 
 SLICE_EXPANSIONS = Setting(
     "slice_expansions",
@@ -103,7 +106,7 @@ class Prepared:
     plane: Plane
     exact: bool  # the map behind a make_setup space, checked by our pixel validators
     kernel_settings: dict[str, Any]
-    build_time: float
+    extras: dict[str, Any]  # the run extras that are the same for every solve
 
 
 @dataclass(frozen=True)
@@ -154,6 +157,7 @@ class GridPlanner(ob.Planner):
         self._si = si
         self._prepared: Prepared | None = None
         self._pending: PendingSearch | None = None
+        self._states: list[ob.State] = []  # reused for every path: PathGeometric copies them
         self.last_run: dict[str, Any] = {}
         self.run_records: list[dict[str, Any]] = []
 
@@ -172,6 +176,8 @@ class GridPlanner(ob.Planner):
         try:
             super().setup()
             self.prepared()
+            while len(self._states) < _POOLED_STATES:  # allocated here, not in a timed solve
+                self._states.append(self._si.allocState())
         except Exception as exc:  # raising into C++ would abort the process
             ou.OMPL_ERROR(f"{self.NAME}: setup failed: {type(exc).__name__}: {exc}")
 
@@ -207,13 +213,17 @@ class GridPlanner(ob.Planner):
             exact = grid_map is not None
             if grid_map is None:
                 grid_map = discretise(si, self.resolution or default_resolution(si))
+            build_time = 0.0 if exact else time.perf_counter() - t0
             self._prepared = Prepared(
                 grid_map=grid_map,
                 grid=search_grid(grid_map),
                 plane=Plane.of(si.getStateSpace()),
                 exact=exact,
                 kernel_settings=self.kernel_settings(),
-                build_time=0.0 if exact else time.perf_counter() - t0,
+                extras={
+                    "grid cells INTEGER": grid_map.width * grid_map.height,
+                    "grid build time REAL": build_time,
+                },
             )
         return self._prepared
 
@@ -232,8 +242,7 @@ class GridPlanner(ob.Planner):
             return Status.CRASH
         prep = self.prepared()
         grid_map, plane = prep.grid_map, prep.plane
-        run["grid cells INTEGER"] = grid_map.width * grid_map.height
-        run["grid build time REAL"] = prep.build_time
+        run.update(prep.extras)
 
         pis = self.getPlannerInputStates()
         pis.restart()
@@ -278,12 +287,13 @@ class GridPlanner(ob.Planner):
                 run["grid expansions INTEGER"] = search.expansions
                 run["grid slices INTEGER"] = slices
                 return Status.TIMEOUT
-        result = search.result(turns_only=True)
-        self._record(run, result, grid_map, slices)
-        if not result.found:
+        # The search itself, not its `result()`: the planner needs no result object.
+        self._record(run, search, grid_map, slices)
+        if status != SearchStatus.FOUND:
             ou.OMPL_INFORM(f"{self.NAME}: the grid holds no path")
             return Status.INFEASIBLE
-        points = path_points(grid_map, start_xy, result.path, goal_xy)
+        turns = search.path(turns_only=True)
+        points = path_points(grid_map, start_xy, turns, goal_xy).tolist()
         return self._add_solution(pdef, prep, goal, points, start_yaw, goal_yaw)
 
     @staticmethod
@@ -343,22 +353,21 @@ class GridPlanner(ob.Planner):
         """A resumable kernel search (`AstarSearch`, `TeastarSearch`, ...)."""
         return self.SEARCH(grid, start, goal, **settings)
 
-    def _record(
-        self, run: dict[str, Any], result: SearchResult, grid_map: GridMap, slices: int
-    ) -> None:
+    def _record(self, run: dict[str, Any], search: Any, grid_map: GridMap, slices: int) -> None:
         """Put the finished search's extras into ``run`` (subclasses add their own)."""
-        run["grid expansions INTEGER"] = result.expansions
+        run["grid expansions INTEGER"] = search.expansions
         run["grid slices INTEGER"] = slices
-        run["grid search time REAL"] = result.time_s
-        if result.found:
-            run["grid path length REAL"] = result.length * grid_map.resolution
+        run["grid search time REAL"] = search.time_s
+        length = search.length
+        if length != math.inf:
+            run["grid path length REAL"] = length * grid_map.resolution
 
     def _add_solution(
         self,
         pdef: ob.ProblemDefinition,
         prep: Prepared,
         goal: ob.Goal,
-        points: list[Point],
+        points: list[list[float]],
         start_yaw: float,
         goal_yaw: float,
     ) -> ob.PlannerStatus.PlannerStatusType:
@@ -367,16 +376,17 @@ class GridPlanner(ob.Planner):
         the space's motion validator (a segment can cross an obstacle finer than a cell), and
         then the valid part is added as an approximate solution."""
         si, plane = self._si, prep.plane
-        path = og.PathGeometric(si)
         if prep.exact and not plane.se2:  # the common case, per point as lean as it gets
-            state = si.allocState()
-            append = path.append
-            for x, y in points:
+            states = self._states
+            while len(states) < len(points):
+                states.append(si.allocState())
+            for state, (x, y) in zip(states, points, strict=False):
                 state[0] = x
                 state[1] = y
-                append(state)  # append copies the state
+            path = og.PathGeometric(si, states[: len(points)])  # one call copies them all
             pdef.addSolutionPath(path, False, 0.0, self.getName())
             return Status.EXACT_SOLUTION
+        path = og.PathGeometric(si)
         poses = _poses(points, start_yaw, goal_yaw) if plane.se2 else [(*p, 0.0) for p in points]
         prev, cur = si.allocState(), si.allocState()
         plane.set(prev, *poses[0])
@@ -402,7 +412,7 @@ class GridPlanner(ob.Planner):
         return Status.APPROXIMATE_SOLUTION
 
 
-def _poses(points: list[Point], start_yaw: float, goal_yaw: float) -> list[tuple[float, ...]]:
+def _poses(points: list[list[float]], start_yaw: float, goal_yaw: float) -> list[tuple[float, ...]]:
     """SE2 poses along ``points``: at each point the robot turns on the spot to the next
     segment's heading, so every segment is driven straight ahead; the start and the goal keep
     their own yaw."""

@@ -6,7 +6,7 @@ from typing import Any, ClassVar
 
 from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.planners.grid_planner import GridPlanner
-from teastar_ompl.search import TeastarResult, TeastarSearch
+from teastar_ompl.search import TeastarSearch
 
 
 class TEAstar(GridPlanner):
@@ -26,14 +26,20 @@ class TEAstar(GridPlanner):
     SEARCH: ClassVar[type] = TeastarSearch
 
     def _record(
-        self, run: dict[str, Any], result: TeastarResult, grid_map: GridMap, slices: int
+        self, run: dict[str, Any], search: TeastarSearch, grid_map: GridMap, slices: int
     ) -> None:
-        super()._record(run, result, grid_map, slices)
-        run["teastar mode VARCHAR(16)"] = result.mode
-        run["teastar straight length REAL"] = result.straight_length * grid_map.resolution
-        if result.switch is not None:
-            sx, sy = grid_map.cell_center(*result.switch)
+        super()._record(run, search, grid_map, slices)
+        run["teastar mode VARCHAR(16)"] = search.mode
+        run["teastar straight length REAL"] = search.straight_length * grid_map.resolution
+        if search.switch is not None:
+            sx, sy = grid_map.cell_center(*search.switch)
             run["teastar switch x REAL"] = sx
             run["teastar switch y REAL"] = sy
-        for phase, seconds in result.phase_times.items():
-            run[f"teastar {phase} time REAL"] = seconds
+        for phase, seconds in search.phase_times.items():
+            run[_PHASE_COLUMNS[phase]] = seconds
+
+
+_PHASE_COLUMNS = {
+    phase: f"teastar {phase} time REAL"
+    for phase in ("proximity", "projection", "collision", "astar")
+}

@@ -2,12 +2,14 @@
 
 A search owns its grid's workspace from its construction until another search starts on the
 grid; it runs its kernel in slices (`step`), keeps its own clock (``time_s``: the checks, the
-set-up and every slice), and gives its path once finished (`result`). A subclass starts its
-kernel in ``__init__`` (after `_claim`), and implements `_run` and `_path`.
+set-up, every slice, and the path's reconstruction from the parents, the last part of any
+A*), and gives its path once finished (`result`). A subclass starts its kernel in
+``__init__`` (after `_claim`), and implements `_run` and `_path`.
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -15,7 +17,11 @@ import numpy as np
 from teastar_ompl.search.result import SearchResult, SearchStatus, not_found
 from teastar_ompl.search.search_grid import CTL_EXPANSIONS, CTL_STATUS, SearchGrid
 
+_FOUND = int(SearchStatus.FOUND)
+_STATUSES = tuple(SearchStatus)  # by code, without the enum's call
 _STALE = "another search has started on this grid since this one"
+_UNFINISHED = "the search has not finished; call step() until it does"
+_NO_PATH = "the search found no path"
 
 
 class KernelSearch:
@@ -30,6 +36,7 @@ class KernelSearch:
         self._goal = grid.index(*goal)
         self._ws = grid.workspace
         self._ws.next_stamp(self)
+        self._turns: np.ndarray | None = None  # the turning points, once found
 
     def _owned(self) -> None:
         if self._ws.owner is not self:
@@ -38,33 +45,53 @@ class KernelSearch:
     @property
     def status(self) -> SearchStatus:
         """RUNNING until the goal is reached (FOUND) or the open list runs dry (NO_PATH)."""
-        return SearchStatus(int(self._ws.ctl[CTL_STATUS]))
+        return _STATUSES[self._ws.ctl[CTL_STATUS]]
 
     @property
     def expansions(self) -> int:
         """Nodes expanded so far (jump points, for jump point search)."""
         return int(self._ws.ctl[CTL_EXPANSIONS])
 
+    @property
+    def length(self) -> float:
+        """The found path's length in cells (``inf`` until the goal is reached)."""
+        if self.status != SearchStatus.FOUND:
+            return math.inf
+        self._owned()
+        return float(self._ws.g[self._goal])
+
     def step(self, max_expansions: int = 1 << 62) -> SearchStatus:
         """Expand up to ``max_expansions`` nodes; returns the status."""
         self._owned()
         t0 = time.perf_counter()
         status = self._run(max_expansions)
+        if status == _FOUND and self._turns is None:
+            self._turns = self._path(True)  # compiled, while the parents are in the cache
         self.time_s += time.perf_counter() - t0
-        return SearchStatus(int(status))
+        return _STATUSES[status]
+
+    def path(self, turns_only: bool = False) -> np.ndarray:
+        """The found path as (n, 2) int64 (col, row) vertices from start to goal: every cell
+        the search steps through, or with ``turns_only`` its turning points only (what
+        planners need; a jump point search always gives turning points). The turning points
+        are the search's own array, made once: do not write to it."""
+        status = self.status
+        if status != SearchStatus.FOUND:
+            raise RuntimeError(_UNFINISHED if status == SearchStatus.RUNNING else _NO_PATH)
+        self._owned()
+        if turns_only and self._turns is not None:
+            return self._turns
+        return self._path(turns_only)
 
     def result(self, turns_only: bool = False) -> SearchResult:
-        """The outcome; call once `step` has returned FOUND or NO_PATH. The path holds every
-        cell the search steps through, or with ``turns_only`` its turning points only (what
-        planners need); a jump point search always gives turning points."""
+        """The outcome; call once `step` has returned FOUND or NO_PATH. ``turns_only`` as for
+        `path`."""
         status = self.status
         if status == SearchStatus.RUNNING:
-            raise RuntimeError("the search has not finished; call step() until it does")
+            raise RuntimeError(_UNFINISHED)
         if status == SearchStatus.NO_PATH:
             return not_found(self.expansions, self.time_s)
-        self._owned()
-        length = float(self._ws.g[self._goal])
-        return SearchResult(True, self._path(turns_only), length, self.expansions, self.time_s)
+        return SearchResult(True, self.path(turns_only), self.length, self.expansions, self.time_s)
 
     def _run(self, max_expansions: int) -> int:
         """Run the kernel for up to ``max_expansions`` expansions; returns its status code."""

@@ -35,7 +35,8 @@ from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.astar_search import AstarSearch
 from teastar_ompl.search.bitrows import FRONT, PackedGrid, packed
 from teastar_ompl.search.driver import KernelSearch
-from teastar_ompl.search.result import SearchResult, SearchStatus, turning_points
+from teastar_ompl.search.polyline import turning_points
+from teastar_ompl.search.result import SearchResult, SearchStatus
 from teastar_ompl.search.search_grid import (
     CTL_EXPANSIONS,
     CTL_GOAL,

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from teastar_ompl.search._kernel_cache import njit
+from teastar_ompl.search.polyline import turning_points
 
 
 class SearchStatus(enum.IntEnum):
@@ -17,54 +17,6 @@ class SearchStatus(enum.IntEnum):
     RUNNING = 0
     FOUND = 1
     NO_PATH = 2
-
-
-@njit(cache=True, nogil=True)
-def _turning_points(path):
-    n = path.shape[0]
-    keep = np.zeros(n, dtype=np.bool_)
-    keep[0] = keep[n - 1] = True
-    count = 2
-    pu = 0
-    pv = 0
-    for i in range(1, n):
-        du = path[i, 0] - path[i - 1, 0]
-        dv = path[i, 1] - path[i - 1, 1]
-        # the step's direction, reduced so collinear steps of any length compare equal
-        a, b = abs(du), abs(dv)
-        while b:
-            a, b = b, a % b
-        if a > 1:
-            du //= a
-            dv //= a
-        if i > 1 and (du != pu or dv != pv) and not keep[i - 1]:
-            keep[i - 1] = True
-            count += 1
-        pu, pv = du, dv
-    out = np.empty((count, 2), dtype=np.int64)
-    k = 0
-    for i in range(n):
-        if keep[i]:
-            out[k, 0] = path[i, 0]
-            out[k, 1] = path[i, 1]
-            k += 1
-    return out
-
-
-def turning_points(path: np.ndarray) -> np.ndarray:
-    """The vertices of a polyline where it changes direction (first and last kept), as an
-    (m, 2) int64 array. Compiled: the OMPL planners call it in every solve."""
-    path = np.ascontiguousarray(path, dtype=np.int64).reshape(-1, 2)
-    if len(path) <= 2:
-        return path.copy()
-    return _turning_points(path)
-
-
-def polyline_length(path: np.ndarray) -> float:
-    """Euclidean length of a polyline of (col, row) vertices, in cells."""
-    if len(path) < 2:
-        return 0.0
-    return float(np.hypot(*np.diff(path.astype(np.float64), axis=0).T).sum())
 
 
 @dataclass(frozen=True)

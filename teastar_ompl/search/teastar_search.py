@@ -96,9 +96,12 @@ class TeastarSearch:
         grid.require_free("goal", goal)
         self.grid, self.start, self.goal = grid, start, goal
         self.phase_times = {"proximity": 0.0, "projection": 0.0, "collision": 0.0, "astar": 0.0}
+        self.time_s = 0.0  # the search's own time so far: the sum of its phases'
         self.switch: tuple[int, int] | None = None
+        self.straight_length = 0.0  # from the source to S, in cells
         self.mode = "astar"
         self._astar: AstarSearch | JpsSearch | None = None  # the search (A* or JPS)
+        self._turns: np.ndarray | None = None  # the path's turning points, once found
         settings = checked
 
         near = math.dist(start, goal) < proximity
@@ -107,6 +110,7 @@ class TeastarSearch:
         if near:
             self._astar = switch_search(grid, start, goal, search=search, **settings)
             self.phase_times["astar"] = time.perf_counter() - t1
+            self.time_s = sum(self.phase_times.values())
             return
 
         cells = np.empty(abs(goal[0] - start[0]) + abs(goal[1] - start[1]) + 1, dtype=np.int64)
@@ -115,14 +119,18 @@ class TeastarSearch:
         self.phase_times["projection"] = t2 - t1
         if clear:
             self.mode, self.switch = "straight", goal
+            self.straight_length = math.dist(start, goal)
+            self.time_s = sum(self.phase_times.values())
             return
 
         s = int(cells[switch_index(grid.blocked, grid.stride, *start, cells, n)])
         self.mode, self.switch = "switched", grid.cell(s)
+        self.straight_length = math.dist(start, self.switch)
         t3 = time.perf_counter()
         self.phase_times["collision"] = t3 - t2
         self._astar = switch_search(grid, self.switch, goal, search=search, **settings)
         self.phase_times["astar"] = time.perf_counter() - t3
+        self.time_s = sum(self.phase_times.values())
 
     @property
     def status(self) -> SearchStatus:
@@ -140,32 +148,57 @@ class TeastarSearch:
             return SearchStatus.FOUND
         t0 = time.perf_counter()
         status = self._astar.step(max_expansions)
-        self.phase_times["astar"] += time.perf_counter() - t0
+        if status == SearchStatus.FOUND and self._turns is None:
+            self._turns = self._joined(self._astar.path(turns_only=True))
+        elapsed = time.perf_counter() - t0
+        self.phase_times["astar"] += elapsed
+        self.time_s += elapsed
         return status
+
+    @property
+    def length(self) -> float:
+        """The found path's length in cells (``inf`` until the goal is reached)."""
+        if self._astar is None:
+            return self.straight_length
+        return self.straight_length + self._astar.length
+
+    def path(self, turns_only: bool = False) -> np.ndarray:
+        """The found path, as `AstarSearch.path`: the straight segment's ends, then the A*
+        part's cells (with ``turns_only``, its turning points, made once: do not write to
+        them)."""
+        if self._astar is None:
+            return np.array([self.start, self.goal], dtype=np.int64)
+        if turns_only and self._turns is not None:
+            return self._turns
+        return self._joined(self._astar.path(turns_only))
+
+    def _joined(self, part: np.ndarray) -> np.ndarray:
+        """The source, then the A* part from S (the A* part alone when S is the source)."""
+        if self.mode != "switched" or self.switch == self.start:
+            return part
+        path = np.empty((len(part) + 1, 2), dtype=np.int64)
+        path[0] = self.start
+        path[1:] = part
+        return path
 
     def result(self, turns_only: bool = False) -> TeastarResult:
         """The outcome, once `step` has returned FOUND or NO_PATH; ``turns_only`` as for
         `AstarSearch.result`."""
-        straight = 0.0 if self.switch is None else math.dist(self.start, self.switch)
+        status = self.status
+        if status == SearchStatus.RUNNING:
+            raise RuntimeError("the search has not finished; call step() until it does")
         record = {
             "mode": self.mode,
             "switch": self.switch,
-            "straight_length": straight,
+            "straight_length": self.straight_length,
             "phase_times": dict(self.phase_times),
         }
-        total = sum(self.phase_times.values())
-        if self._astar is None:
-            path = np.array([self.start, self.goal], dtype=np.int64)
-            return TeastarResult(True, path, straight, 0, total, **record)
-        part = self._astar.result(turns_only)
-        if not part.found:
-            return TeastarResult(False, part.path, math.inf, part.expansions, total, **record)
-        path = part.path
-        if self.mode == "switched" and self.switch != self.start:
-            path = np.empty((len(part.path) + 1, 2), dtype=np.int64)
-            path[0] = self.start
-            path[1:] = part.path
-        return TeastarResult(True, path, straight + part.length, part.expansions, total, **record)
+        if status == SearchStatus.NO_PATH:
+            path = np.empty((0, 2), dtype=np.int64)
+            return TeastarResult(False, path, math.inf, self.expansions, self.time_s, **record)
+        return TeastarResult(
+            True, self.path(turns_only), self.length, self.expansions, self.time_s, **record
+        )
 
 
 def teastar(

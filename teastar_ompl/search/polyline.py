@@ -1,0 +1,103 @@
+"""Compiled helpers for polylines of cells: their turning points, their length, and their
+vertices as points of a world frame (what a planner hands OMPL on every solve)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from teastar_ompl.search._kernel_cache import njit
+
+#: The layout of a cell frame (`GridMap.cell_frame`): a cell (col, row) has its centre at
+#: map-frame (res (col + 1/2), res (height - row - 1/2)), turned by the yaw (cos, sin; only
+#: when ``rotated``) and moved to the origin.
+FRAME_FIELDS = ("origin_x", "origin_y", "resolution", "height", "cos", "sin", "rotated")
+
+
+@njit(cache=True, nogil=True)
+def _turning_points(path):
+    n = path.shape[0]
+    keep = np.zeros(n, dtype=np.bool_)
+    keep[0] = keep[n - 1] = True
+    count = 2
+    pu = 0
+    pv = 0
+    for i in range(1, n):
+        du = path[i, 0] - path[i - 1, 0]
+        dv = path[i, 1] - path[i - 1, 1]
+        # the step's direction, reduced so collinear steps of any length compare equal
+        a, b = abs(du), abs(dv)
+        while b:
+            a, b = b, a % b
+        if a > 1:
+            du //= a
+            dv //= a
+        if i > 1 and (du != pu or dv != pv) and not keep[i - 1]:
+            keep[i - 1] = True
+            count += 1
+        pu, pv = du, dv
+    out = np.empty((count, 2), dtype=np.int64)
+    k = 0
+    for i in range(n):
+        if keep[i]:
+            out[k, 0] = path[i, 0]
+            out[k, 1] = path[i, 1]
+            k += 1
+    return out
+
+
+def turning_points(path: np.ndarray) -> np.ndarray:
+    """The vertices of a polyline where it changes direction (first and last kept), as an
+    (m, 2) int64 array. Compiled: the OMPL planners call it in every solve."""
+    path = np.ascontiguousarray(path, dtype=np.int64).reshape(-1, 2)
+    if len(path) <= 2:
+        return path.copy()
+    return _turning_points(path)
+
+
+def polyline_length(path: np.ndarray) -> float:
+    """Euclidean length of a polyline of (col, row) vertices, in cells."""
+    if len(path) < 2:
+        return 0.0
+    return float(np.hypot(*np.diff(path.astype(np.float64), axis=0).T).sum())
+
+
+@njit(cache=True, nogil=True)
+def _frame_points(cells, frame, first_x, first_y, last_x, last_y):
+    ox, oy, res, height, c, s = frame[0], frame[1], frame[2], frame[3], frame[4], frame[5]
+    rotated = frame[6] != 0.0
+    n = cells.shape[0]
+    out = np.empty((n + 2, 2), dtype=np.float64)
+    out[0, 0] = first_x
+    out[0, 1] = first_y
+    k = 1
+    for i in range(n + 1):
+        if i < n:
+            # the arithmetic of GridMap.cell_center, operation for operation, so the points
+            # are the same floats
+            mx = res * (cells[i, 0] + 0.5)
+            my = res * (height - cells[i, 1] - 0.5)
+            if rotated:
+                x = ox + c * mx - s * my
+                y = oy + s * mx + c * my
+            else:
+                x = ox + mx
+                y = oy + my
+        else:
+            x, y = last_x, last_y
+        if x != out[k - 1, 0] or y != out[k - 1, 1]:
+            out[k, 0] = x
+            out[k, 1] = y
+            k += 1
+    return out[:k]
+
+
+def frame_points(
+    cells: np.ndarray, frame: np.ndarray, first: tuple[float, float], last: tuple[float, float]
+) -> np.ndarray:
+    """The polyline ``first``, the centres of ``cells`` ((m, 2) int64 (col, row)) in the cell
+    frame ``frame`` (see `FRAME_FIELDS`), ``last``, as an (n, 2) float64 array of world
+    points, each point that repeats the one before it dropped."""
+    return _frame_points(cells, frame, first[0], first[1], last[0], last[1])
+
+
+__all__ = ["FRAME_FIELDS", "frame_points", "polyline_length", "turning_points"]
