@@ -40,7 +40,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import importlib.metadata
-import inspect
 import os
 import shlex
 import statistics
@@ -413,43 +412,37 @@ class Piece:
     samples: list[float] = field(default_factory=list)
 
 
-def piece_labels(turns: bool) -> dict[str, Piece]:
-    """The pieces; ``turns``: the searches return the turning points themselves."""
+def piece_labels() -> dict[str, Piece]:
+    """The pieces, in the order a solve runs them."""
     not_summed = "not summed: "
     return {
         "input": Piece(
             "input states",
             "input states: `getPlannerInputStates`, `restart`, `nextStart`, `nextGoal` "
-            "(OMPL checks each state with our Python validity checker), 4 coordinate reads",
+            "(OMPL checks each state with our Python validity checker), 2 `Plane.pose`",
         ),
         "goal": Piece("goal checks", "goal checks: `getProblemDefinition`, `getGoal`, `hasType`"),
         "join": Piece(
             "join to the grid",
-            "join start and goal to the grid: `contains_point`, `world_to_cell`, `is_free` (x2)",
+            "join start and goal to the grid: `GridMap.free_cell_at` (x2)",
         ),
         "unclocked": Piece(
             "search set-up outside its clock",
             "search set-up outside the search's own clock (construct + `step` - `time_s`)",
         ),
         "result": Piece(
-            "`search.result()`",
-            "`search.result(turns_only=True)` (turning points in the kernel, result object)"
-            if turns
-            else "`search.result()` (path extraction, result object)",
-        ),
-        "waypoints": Piece(
-            "turning points",
-            "`result.path` (already the turning points)"
-            if turns
-            else "`result.waypoints` (turning points)",
+            "the search's answer",
+            "`search.expansions`, `length`, `path(turns_only=True)` (the turning points, made "
+            "inside the search's clock)",
         ),
         "points": Piece(
-            "`path_points`", "`path_points`: turning points to world points (cell centres)"
+            "`path_points`",
+            "`path_points`: turning points to world points, written into the state buffer",
         ),
-        "path_alloc": Piece("path allocation", "`og.PathGeometric(si)` + 2 `si.allocState()`"),
-        "append": Piece(
-            "set + append per point",
-            "poses `(x, y, 0)`, then `Plane.set` + `path.append` per world point (n a solve)",
+        "build": Piece(
+            "states + path",
+            "`StateBuffer.states(n)` (one `deserialize` a point) + `og.PathGeometric(si, "
+            "states)` (n a solve)",
         ),
         "add": Piece("`addSolutionPath`", "`pdef.addSolutionPath` (+ `getName`)"),
         "extras": Piece(
@@ -472,16 +465,10 @@ def piece_labels(turns: bool) -> dict[str, Piece]:
         "n_points": Piece(
             "world points", f"{not_summed}n = world points a path (mean; a count, not us)", False
         ),
-        "alt_points": Piece(
-            "one `cell_centers` call",
-            f"{not_summed}alternative to `path_points`: one `grid_map.cell_centers(cells)` "
-            "(numpy) + `tolist()` + start and goal (no duplicate check)",
-            summed=False,
-        ),
-        "alt_append": Piece(
-            "inline set + append",
-            f"{not_summed}alternative to the set + append row: `s[0] = x; s[1] = y; "
-            "path.append(s)` per point (no poses list, no `Plane.set` call)",
+        "alt_build": Piece(
+            "states set per coordinate",
+            f"{not_summed}the states + path row with `s[0] = x; s[1] = y` per point (the "
+            "buffer's fallback) instead of `deserialize`",
             summed=False,
         ),
         "join_cell": Piece(
@@ -495,7 +482,7 @@ def piece_labels(turns: bool) -> dict[str, Piece]:
         "dispatch4": Piece(
             "dispatch, 4 args",
             f"{not_summed}numba dispatcher call of a 4-argument no-op kernel "
-            "(the shape of `extract_path`, inside `result()`)",
+            "(the shape of `_frame_points_into`, in `path_points`)",
             summed=False,
         ),
         "entry4": Piece(
@@ -551,13 +538,6 @@ def search_class(planner: Any) -> type:
     return SEARCHES[planner.KERNEL]
 
 
-def turns_only(search_cls: type) -> dict[str, bool]:
-    """``{"turns_only": True}`` when the search's ``result`` can return the turning points
-    itself (the planners then use ``result.path``), else ``{}`` (``result().waypoints``)."""
-    params = inspect.signature(search_cls.result).parameters
-    return {"turns_only": True} if "turns_only" in params else {}
-
-
 def replay(
     ss: og.SimpleSetup,
     planner: Any,
@@ -577,25 +557,18 @@ def replay(
     start_xy, goal_xy = query.start, query.goal
     name = planner.getName()
 
-    def input_states() -> tuple[float, ...]:
+    def input_states() -> tuple[tuple[float, ...], ...]:
         pis = planner.getPlannerInputStates()
         pis.restart()
-        s = pis.nextStart()
-        g = pis.nextGoal()
-        return s[0], s[1], g[0], g[1]
+        return plane.pose(pis.nextStart()), plane.pose(pis.nextGoal())
 
     def goal_checks() -> bool:
         goal = planner.getProblemDefinition().getGoal()
         return goal.hasType(ob.GOAL_SAMPLEABLE_REGION)
 
     def join_free() -> list[Any]:
-        cells = []
-        for x, y in (start_xy, goal_xy):
-            if grid_map.contains_point(x, y):
-                cell = grid_map.world_to_cell(x, y)
-                if grid_map.is_free(*cell):
-                    cells.append(cell)
-        return cells
+        cells = [grid_map.free_cell_at(*start_xy), grid_map.free_cell_at(*goal_xy)]
+        return [cell for cell in cells if cell is not None]
 
     grid = search_grid(grid_map)
     a, b = si.allocState(), si.allocState()
@@ -618,64 +591,45 @@ def replay(
     settings = planner.kernel_settings()
     slice_n = planner.slice_expansions
     joined = join_free()
+    buffer = planner.state_buffer()
     if len(joined) != 2:
         raise RuntimeError(f"{query.name}: start or goal not in a free cell of the map")
     start_cell, goal_cell = joined
     ptc = ob.timedPlannerTerminationCondition(SOLVE_TIME * 1000)
     floor = timer_floor(501)
-    turns = turns_only(search_cls)
-    result = None
+    search = None
     for _ in range(repeats):
         t0 = clock()
         search = search_cls(grid, start_cell, goal_cell, **settings)
         while search.step(slice_n) == SearchStatus.RUNNING:
             ptc()
         t1 = clock()
-        result = search.result(**turns) if turns else search.result()
+        _, _, turns = search.expansions, search.length, search.path(turns_only=True)
         t2 = clock()
-        waypoints = result.path if turns else result.waypoints
+        buffer.reserve(len(turns) + 2)
+        points = path_points(grid_map, start_xy, turns, goal_xy, out=buffer.rows)
         t3 = clock()
-        points = path_points(grid_map, start_xy, waypoints, goal_xy)
-        t4 = clock()
-        pieces["unclocked"].samples.append(t1 - t0 - floor - result.time_s)
+        pieces["unclocked"].samples.append(t1 - t0 - floor - search.time_s)
         pieces["result"].samples.append(t2 - t1 - floor)
-        pieces["waypoints"].samples.append(t3 - t2 - floor)
-        pieces["points"].samples.append(t4 - t3 - floor)
-    assert result is not None
-    pieces["n_points"].samples.append(len(points) * 1e-6)  # shown by us() as a count
+        pieces["points"].samples.append(t3 - t2 - floor)
+    assert search is not None
+    n = len(points)
+    pieces["n_points"].samples.append(n * 1e-6)  # shown by us() as a count
 
-    def path_alloc() -> tuple[Any, ...]:
-        return og.PathGeometric(si), si.allocState(), si.allocState()
+    def path_full() -> Any:
+        return og.PathGeometric(si, buffer.states(n))
 
-    def path_full(points: list[tuple[float, float]]) -> Any:
-        path, s1, _s2 = og.PathGeometric(si), si.allocState(), si.allocState()
-        for pose in [(*p, 0.0) for p in points]:
-            plane.set(s1, *pose)
-            path.append(s1)
-        return path
+    def build_fallback() -> Any:
+        buffer.direct = False
+        try:
+            return og.PathGeometric(si, buffer.states(n))
+        finally:
+            buffer.direct = True
 
-    def path_inline(points: list[tuple[float, float]]) -> Any:
-        path, s1, _s2 = og.PathGeometric(si), si.allocState(), si.allocState()
-        for x, y in points:
-            s1[0] = x
-            s1[1] = y
-            path.append(s1)
-        return path
+    pieces["build"].samples += time_calls(path_full, repeats)
+    pieces["alt_build"].samples += time_calls(build_fallback, repeats)
 
-    def points_vectorised() -> list[Any]:
-        cells = result.path if turns else result.waypoints
-        return [start_xy, *grid_map.cell_centers(cells).tolist(), goal_xy]
-
-    alloc = time_calls(path_alloc, repeats)
-    pieces["alt_append"].samples += [
-        f - med(alloc) for f in time_calls(lambda: path_inline(points), repeats)
-    ]
-    pieces["alt_points"].samples += time_calls(points_vectorised, repeats)
-    full = time_calls(lambda: path_full(points), repeats)
-    pieces["path_alloc"].samples += alloc
-    pieces["append"].samples += [f - med(alloc) for f in full]
-
-    path = path_full(points)
+    path = path_full()
     pdef.clearSolutionPaths()
     pieces["add"].samples += time_calls(
         lambda: pdef.addSolutionPath(path, False, 0.0, planner.getName()),
@@ -683,7 +637,7 @@ def replay(
         after=pdef.clearSolutionPaths,
     )
 
-    switch = getattr(result, "switch", None)
+    switch = getattr(search, "switch", None)
     records: list[dict[str, Any]] = []
 
     def extras(switch: Any) -> None:
@@ -716,14 +670,14 @@ def replay(
         search = search_cls(grid, start, goal, **settings)
         while search.step(slice_n) == SearchStatus.RUNNING:
             ptc()
-        result = search.result(**turns) if turns else search.result()
-        cells = result.path if turns else result.waypoints
-        points = path_points(grid_map, start_xy, cells, goal_xy)
-        extras(getattr(result, "switch", None))
-        pdef.addSolutionPath(path_full(points), False, 0.0, name)
+        extras(getattr(search, "switch", None))
+        turns = search.path(turns_only=True)
+        buffer.reserve(len(turns) + 2)
+        points = path_points(grid_map, start_xy, turns, goal_xy, out=buffer.rows)
+        pdef.addSolutionPath(og.PathGeometric(si, buffer.states(len(points))), False, 0.0, name)
         status()
         t1 = clock()
-        return t1 - t0 - result.time_s
+        return t1 - t0 - search.time_s
 
     for _ in range(repeats):
         pieces["one_pass"].samples.append(one_pass() - floor)
@@ -738,7 +692,7 @@ def replay(
                 s = search_cls(grid, start_cell, near, **settings)
                 while s.step(slice_n) == SearchStatus.RUNNING:
                     pass
-                pieces["trivial"].samples.append(s.result().time_s)
+                pieces["trivial"].samples.append(s.time_s)
             break
 
 
@@ -777,7 +731,7 @@ def part_b(
         load1 = load()
         for planner in planners:
             label = planner.getName()
-            pieces = piece_labels(bool(turns_only(search_class(planner))))
+            pieces = piece_labels()
             polls = statistics.fmean(solves[label].polls) if solves[label].polls else 0.0
             for query in queries:
                 replay(ss, planner, grid_map, query, pieces, replays, polls)
@@ -1065,19 +1019,16 @@ def findings(a: dict[str, Any], b: dict[str, Any], p: dict[str, Any], c_facts: d
     pieces = b["pieces"]
     big = max(keys, key=lambda k: statistics.fmean(pieces[k]["n_points"].samples))
     n = statistics.fmean(pieces[big]["n_points"].samples) * 1e6
-    append, points = med(pieces[big]["append"].samples), med(pieces[big]["points"].samples)
+    build, points = med(pieces[big]["build"].samples), med(pieces[big]["points"].samples)
     any_key = keys[0]
     d4 = med(pieces[any_key]["dispatch4"].samples) - med(pieces[any_key]["entry4"].samples)
     d13 = med(pieces[any_key]["dispatch13"].samples) - med(pieces[any_key]["entry13"].samples)
     lines += [
         f"- **Per world point** ({big[1]}, {big[0]}: {n:.0f} points a path on average): "
-        f"`path_points` {us(points / n)} us and set + append {us(append / n)} us a point, "
-        "so the path costs grow with its turning points. Measured alternatives there: one "
-        f"`cell_centers` call + `tolist()` {us(med(pieces[big]['alt_points'].samples))} us "
-        f"against `path_points` {us(points)} us (on the paper cases "
-        f"{us(med(pieces[keys[0]]['alt_points'].samples))} against "
-        f"{us(med(pieces[keys[0]]['points'].samples))} us); inline `s[0] = x; s[1] = y` + "
-        f"append {us(med(pieces[big]['alt_append'].samples))} us against {us(append)} us.",
+        f"`path_points` {us(points / n)} us and states + path {us(build / n)} us a point, "
+        "so the path costs grow with its turning points. Setting the states per coordinate "
+        f"instead of one `deserialize` each: {us(med(pieces[big]['alt_build'].samples))} us "
+        f"against {us(build)} us.",
         f"- **numba dispatch** costs {us(d4)} us a call more than the compiled entry point "
         f"for 4 arguments, {us(d13)} us for 13: not where the time goes.",
         "- **Joining start and goal** by their own free cell costs "

@@ -361,7 +361,8 @@ class Broken(TEAstar):
 
     NAME = "Broken"
 
-    def _search(self, *args: object) -> None:
+    @staticmethod
+    def SEARCH(*args: object, **settings: object) -> None:  # the search class the planner builds
         raise RuntimeError("kernel failure")
 
 

@@ -540,3 +540,30 @@ def test_cell_centers_is_cell_center_for_many_cells() -> None:
     grid = GridMap.from_array(np.zeros((4, 6), dtype=bool), resolution=0.5, origin=(-1.0, 2.0))
     cells = [(0, 0), (5, 3), (2, 1)]
     np.testing.assert_allclose(grid.cell_centers(cells), [grid.cell_center(*c) for c in cells])
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    small_maps,
+    st.floats(1e-3, 50.0),
+    st.floats(-1e3, 1e3),
+    st.floats(-1e3, 1e3),
+    st.sampled_from([0.0, 0.5, -2.0]),
+    st.data(),
+)
+def test_free_cell_at_is_contains_world_to_cell_and_is_free(
+    occ: np.ndarray, resolution: float, x0: float, y0: float, yaw: float, data: st.DataObject
+) -> None:
+    grid = GridMap(occ, resolution, (x0, y0), yaw=yaw)
+    ex0, ey0, ex1, ey1 = grid.extent
+    corners = [(ex0, ey0), (ex1, ey1), (ex0, ey1), (ex1, ey0)]
+    centres = [grid.cell_center(c, r) for r in range(grid.height) for c in range(grid.width)]
+    pad = resolution
+    inside = st.tuples(st.floats(ex0 - pad, ex1 + pad), st.floats(ey0 - pad, ey1 + pad))
+    points = [*corners, *centres[:5], (math.nan, ey0), *data.draw(st.lists(inside, max_size=20))]
+    for x, y in points:
+        expected = None
+        if grid.contains_point(x, y):
+            cell = grid.world_to_cell(x, y)
+            expected = cell if grid.is_free(*cell) else None
+        assert grid.free_cell_at(x, y) == expected, (x, y)

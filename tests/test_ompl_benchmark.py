@@ -159,7 +159,8 @@ def test_clearance_columns_fill(benchmark_db: tuple) -> None:
 
 def test_a_crashing_planner_loses_no_other_run(tmp_path: Path) -> None:
     class Broken(TEAstar):
-        def _search(self, *args: object) -> None:
+        @staticmethod
+        def SEARCH(*args: object, **settings: object) -> None:  # the class the planner builds
             raise RuntimeError("boom")
 
     Broken.NAME = "Broken"

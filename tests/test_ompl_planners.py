@@ -31,6 +31,8 @@ from teastar_ompl.planners import (
     set_query,
 )
 from teastar_ompl.planners.registry import EXCLUDED, PLANNER_FACTORIES, make_planner
+from teastar_ompl.planners.state_buffer import StateBuffer
+from teastar_ompl.planning import plan
 from teastar_ompl.search import DEFAULT_PROXIMITY
 
 ou.setLogLevel(ou.LOG_NONE)
@@ -224,10 +226,10 @@ def test_unexpected_exception_is_logged_and_returned_as_crash(
 ) -> None:
     planner = planner_class(arena.getSpaceInformation())
 
-    def broken(*args: object) -> None:
+    def broken(*args: object, **settings: object) -> None:
         raise RuntimeError("kernel on fire")
 
-    monkeypatch.setattr(planner, "_search", broken)
+    monkeypatch.setattr(planner, "SEARCH", broken)  # the search class the planner builds
     set_query(arena, FREE_A, FREE_B)
     log = tmp_path / "ompl.log"
     handler = ou.OutputHandlerFile(str(log))  # OMPL keeps a raw pointer: keep it alive
@@ -362,6 +364,57 @@ def test_repeated_solves_and_reuse_across_queries(
             assert lengths[0] == pytest.approx(s.optimal_length, abs=1e-6)
         arena.clear()
     assert len(planner.run_records) == 8
+
+
+@pytest.mark.parametrize("planner_class", [GridAstar, TEAstar])
+def test_paths_of_any_length_from_one_planner_are_the_plans(planner_class: type) -> None:
+    """The planner builds its paths in states it keeps: a path longer than the states made
+    in setup (a 4-connected staircase has a turn at every cell), then short ones, are each
+    the path `plan` gives, point for point."""
+    cols, rows = np.meshgrid(np.arange(120), np.arange(120))
+    corridor = (cols + rows == 119) | (cols + rows == 120)  # only a staircase is free
+    grid_map = GridMap.from_array(~corridor, resolution=0.5, origin=(-7.0, 3.0))
+    ss = make_setup(grid_map)
+    kernel, settings = "astar", {"connectivity": 4}
+    if planner_class is TEAstar:
+        kernel, settings = "teastar", {"connectivity": 4, "proximity": 1000.0}
+    ss.setPlanner(planner_class(ss.getSpaceInformation(), **settings))
+    queries = [((0, 119), (110, 9)), ((5, 114), (9, 110)), ((60, 60), (62, 57))]
+    queries.append(((0, 119), (1, 119)))  # one step: two points
+    lengths = []
+    for start, goal in queries:
+        start_xy, goal_xy = grid_map.cell_center(*start), grid_map.cell_center(*goal)
+        set_query(ss, start_xy, goal_xy)
+        ss.clear()
+        assert ss.solve(5.0).getStatus() == S.EXACT_SOLUTION
+        expected = plan(grid_map, start_xy, goal_xy, kernel, **settings)
+        assert path_points(ss) == [tuple(p) for p in expected.path.tolist()]
+        lengths.append(len(expected.path))
+    assert lengths[0] > 200 and min(lengths) == 2
+
+
+def test_state_buffer_fills_states_in_one_call_each() -> None:
+    space = ob.RealVectorStateSpace(3)
+    space.setBounds(-10.0, 10.0)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda state: True)
+    si.setup()
+    buffer = StateBuffer(si, 2)
+    assert buffer.direct  # the OMPL 2.x wheel takes the capsule: no fallback here
+    values = np.arange(15.0).reshape(5, 3) / 4.0 - 1.0
+    buffer.reserve(3)
+    buffer.rows[:3] = values[:3]
+    buffer.reserve(5)  # grows, keeping what was written
+    buffer.rows[3:5] = values[3:]
+    for direct in (True, False):  # the fallback sets the same values one by one
+        buffer.direct = direct
+        states = buffer.states(5)
+        assert [[s[i] for i in range(3)] for s in states] == values.tolist()
+        buffer.rows[:5] = 0.0
+        assert [s[0] for s in buffer.states(5)] == [0.0] * 5
+        buffer.rows[:5] = values
+    with pytest.raises(TypeError, match="RealVectorStateSpace"):
+        StateBuffer(ob.SpaceInformation(ob.SE2StateSpace()), 2)
 
 
 # -- settings -----------------------------------------------------------------------------------

@@ -28,7 +28,7 @@ from teastar_ompl.search import (
     point_segment_clear,
     teastar,
 )
-from teastar_ompl.search.polyline import polyline_length, turning_points
+from teastar_ompl.search.polyline import frame_points, polyline_length, turning_points
 
 
 # -- oracles ------------------------------------------------------------------------------------
@@ -292,3 +292,50 @@ def test_a_path_of_turns_only_is_the_full_paths_turning_points() -> None:
     same = AstarSearch(grid, (11, 107), (11, 107))
     same.step()
     assert same.result(turns_only=True).path.tolist() == [[11, 107]]
+
+
+@pytest.mark.parametrize("kind", ["astar", "teastar"])
+def test_path_and_length_are_the_results(kind: str) -> None:
+    """What the planners read (`path`, `length`) is what `result` gives, for both searches;
+    before the end, and with no path, `path` refuses in one line."""
+    grid = SearchGrid(GridMap.load(DATA / "arena2.map").occupied)
+    search_class = AstarSearch if kind == "astar" else TeastarSearch
+    for s in read_scenarios(DATA / "arena2.map.scen")[::90]:
+        search = search_class(grid, s.start, s.goal)
+        if search.status == SearchStatus.RUNNING:
+            with pytest.raises(RuntimeError, match="has not finished"):
+                search.path()
+            assert math.isinf(search.length)
+        while search.step(max_expansions=200) == SearchStatus.RUNNING:
+            pass
+        full = search.result()
+        np.testing.assert_array_equal(search.path(), full.path)
+        np.testing.assert_array_equal(search.path(turns_only=True), turning_points(full.path))
+        assert search.length == full.length == pytest.approx(polyline_length(full.path))
+    walled = np.zeros((5, 9), dtype=bool)
+    walled[:, 4] = True
+    search = search_class(SearchGrid(walled), (0, 2), (8, 2))
+    while search.step() == SearchStatus.RUNNING:
+        pass
+    assert search.status == SearchStatus.NO_PATH and math.isinf(search.length)
+    with pytest.raises(RuntimeError, match="found no path"):
+        search.path()
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.7, -2.9])
+def test_frame_points_are_the_cell_centres(yaw: float) -> None:
+    """The compiled world points are `GridMap.cell_center`'s floats, bit for bit, between the
+    two end points, with a point that repeats the one before dropped."""
+    grid_map = GridMap(np.zeros((7, 9), dtype=bool), 0.05, (-3.2, 1.1), yaw=yaw)
+    cells = np.array([[0, 6], [0, 6], [3, 2], [8, 0], [8, 0], [5, 5]], dtype=np.int64)
+    first = grid_map.cell_center(0, 6)  # the same as the first centre: dropped
+    last = (0.123, -4.5)
+    points = frame_points(cells, grid_map.cell_frame, first, last)
+    expected = [first, grid_map.cell_center(3, 2), grid_map.cell_center(8, 0)]
+    expected += [grid_map.cell_center(5, 5), last]
+    assert points.tolist() == [list(p) for p in expected]
+    out = np.full((10, 2), np.nan)
+    written = frame_points(cells, grid_map.cell_frame, first, last, out=out)
+    assert written.base is out and written.tolist() == points.tolist()
+    with pytest.raises(ValueError, match="at least 8 rows"):
+        frame_points(cells, grid_map.cell_frame, first, last, out=np.zeros((7, 2)))

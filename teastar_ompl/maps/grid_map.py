@@ -262,6 +262,23 @@ class GridMap:
         """Whether cell (col, row) is inside the map and not blocked."""
         return self.contains_cell(col, row) and not self.occupied[row, col]
 
+    def free_cell_at(self, x: float, y: float) -> tuple[int, int] | None:
+        """The cell holding world point (x, y) (as `world_to_cell`) when the point lies on the
+        map and that cell is free, else None: what `contains_point`, `world_to_cell` and
+        `is_free` give together, in one call (the planners make it twice a solve)."""
+        if self.yaw != 0.0:
+            if not self.contains_point(x, y):
+                return None
+            col, row = self.world_to_cell(x, y)
+            return None if self.occupied[row, col] else (col, row)
+        x0, y0, x1, y1 = self.extent
+        if not (x0 <= x <= x1 and y0 <= y <= y1):  # also False for NaN
+            return None
+        width, height = self.width, self.height
+        col = min(math.floor((x - x0) / self.resolution), width - 1)
+        row = height - 1 - min(math.floor((y - y0) / self.resolution), height - 1)
+        return None if self.occupied[row, col] else (col, row)
+
     def is_unknown(self, col: int, row: int) -> bool:
         """Whether cell (col, row) is one the map file leaves unknown."""
         return self.unknown is not None and bool(self.unknown[row, col])

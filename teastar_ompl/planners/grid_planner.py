@@ -43,12 +43,15 @@ from teastar_ompl.planners.space import (
     grid_map_of,
     space_bounds,
 )
+from teastar_ompl.planners.state_buffer import StateBuffer
 from teastar_ompl.planning import Point, join_cell, path_points, search_grid
 from teastar_ompl.search import SearchGrid, SearchStatus, warm_up
 from teastar_ompl.search.settings import KERNEL_SETTINGS
 from teastar_ompl.values import Setting, parse_settings
 
 Status = ob.PlannerStatus
+_SAMPLEABLE = ob.GOAL_SAMPLEABLE_REGION
+_RUNNING = SearchStatus.RUNNING
 # Goal samples to try before INVALID_GOAL (a GoalState has one, a region many).
 _GOAL_ATTEMPTS = 100
 # States `setup` allocates for the paths (a solve adds more for a longer path): allocating one
@@ -157,7 +160,7 @@ class GridPlanner(ob.Planner):
         self._si = si
         self._prepared: Prepared | None = None
         self._pending: PendingSearch | None = None
-        self._states: list[ob.State] = []  # reused for every path: PathGeometric copies them
+        self._buffer: StateBuffer | None = None  # the states of every exact path, reused
         self.last_run: dict[str, Any] = {}
         self.run_records: list[dict[str, Any]] = []
 
@@ -175,9 +178,7 @@ class GridPlanner(ob.Planner):
         """OMPL's setup; also prepares the grid (discretising a foreign space once)."""
         try:
             super().setup()
-            self.prepared()
-            while len(self._states) < _POOLED_STATES:  # allocated here, not in a timed solve
-                self._states.append(self._si.allocState())
+            self.state_buffer()  # allocated here, not in a timed solve
         except Exception as exc:  # raising into C++ would abort the process
             ou.OMPL_ERROR(f"{self.NAME}: setup failed: {type(exc).__name__}: {exc}")
 
@@ -227,6 +228,12 @@ class GridPlanner(ob.Planner):
             )
         return self._prepared
 
+    def state_buffer(self) -> StateBuffer | None:
+        """The states exact paths in the plane are built from (None on an SE2 space)."""
+        if self._buffer is None and not self.prepared().plane.se2:
+            self._buffer = StateBuffer(self._si, _POOLED_STATES)
+        return self._buffer
+
     def grid_map(self) -> GridMap:
         """The grid this planner searches: the map of a `make_setup` space, or the space
         discretised at `resolution`."""
@@ -251,19 +258,21 @@ class GridPlanner(ob.Planner):
             if pdef.getStartStateCount() == 0:
                 ou.OMPL_ERROR(f"{self.NAME}: the problem has no start state")
             return Status.INVALID_START
-        start_xy, start_yaw = plane.xy(start_state), plane.yaw(start_state)
+        x, y, start_yaw = plane.pose(start_state)
+        start_xy = (x, y)
 
         goal = pdef.getGoal()
         if goal is None:
             ou.OMPL_ERROR(f"{self.NAME}: the problem has no goal")
             return Status.INVALID_GOAL
-        if not goal.hasType(ob.GOAL_SAMPLEABLE_REGION):
+        if not goal.hasType(_SAMPLEABLE):
             ou.OMPL_ERROR(f"{self.NAME}: needs a goal it can sample (a GoalState, GoalStates...)")
             return Status.UNRECOGNIZED_GOAL_TYPE
         goal_state = self._next_goal(pis, ptc)
         if goal_state is None:
             return Status.INVALID_GOAL
-        goal_xy, goal_yaw = plane.xy(goal_state), plane.yaw(goal_state)
+        x, y, goal_yaw = plane.pose(goal_state)
+        goal_xy = (x, y)
 
         start = self._join(prep, start_xy, to_cell=True)
         if start is None:
@@ -275,11 +284,11 @@ class GridPlanner(ob.Planner):
             return Status.INVALID_GOAL
 
         search = self._resume_or_start(prep, start, goal_cell)
-        slices = 0
+        budget, slices = self.slice_expansions, 0
         while True:
-            status = search.step(self.slice_expansions)
+            status = search.step(budget)
             slices += 1
-            if status != SearchStatus.RUNNING:
+            if status is not _RUNNING:
                 break
             if ptc():  # keep the search: a later solve of the same query resumes it
                 key = (id(prep.grid), start, goal_cell)
@@ -293,8 +302,16 @@ class GridPlanner(ob.Planner):
             ou.OMPL_INFORM(f"{self.NAME}: the grid holds no path")
             return Status.INFEASIBLE
         turns = search.path(turns_only=True)
-        points = path_points(grid_map, start_xy, turns, goal_xy).tolist()
-        return self._add_solution(pdef, prep, goal, points, start_yaw, goal_yaw)
+        if prep.exact and not plane.se2:  # the common case, per point as lean as it gets
+            buffer = self.state_buffer()
+            assert buffer is not None  # made for every plane space
+            buffer.reserve(len(turns) + 2)  # the start, the turning points, the goal
+            points = path_points(grid_map, start_xy, turns, goal_xy, out=buffer.rows)
+            path = og.PathGeometric(self._si, buffer.states(len(points)))  # copies them
+            pdef.addSolutionPath(path, False, 0.0, self.getName())
+            return Status.EXACT_SOLUTION
+        points = path_points(grid_map, start_xy, turns, goal_xy)
+        return self._add_solution(pdef, prep, goal, points.tolist(), start_yaw, goal_yaw)
 
     @staticmethod
     def _next_goal(pis: ob.PlannerInputStates, ptc: ob.PlannerTerminationCondition) -> Any:
@@ -311,11 +328,11 @@ class GridPlanner(ob.Planner):
         """The free cell whose centre a valid motion joins to point ``xy`` (from ``xy`` to the
         centre for a start, ``to_cell``; the other way for a goal)."""
         grid_map = prep.grid_map
-        if prep.exact and grid_map.contains_point(*xy):
+        if prep.exact:
             # A motion inside one free cell touches that cell only: valid by our checkers,
             # so the usual case needs no motion check at all.
-            cell = grid_map.world_to_cell(*xy)
-            if grid_map.is_free(*cell):
+            cell = grid_map.free_cell_at(*xy)
+            if cell is not None:
                 return cell
         si, plane = self._si, prep.plane
         point, other = si.allocState(), si.allocState()
@@ -341,17 +358,7 @@ class GridPlanner(ob.Planner):
             and grid.workspace.owner is pending.owner
         ):
             return pending.search
-        return self._search(grid, start, goal, prep.kernel_settings)
-
-    def _search(
-        self,
-        grid: SearchGrid,
-        start: tuple[int, int],
-        goal: tuple[int, int],
-        settings: dict[str, Any],
-    ) -> Any:
-        """A resumable kernel search (`AstarSearch`, `TeastarSearch`, ...)."""
-        return self.SEARCH(grid, start, goal, **settings)
+        return self.SEARCH(grid, start, goal, **prep.kernel_settings)
 
     def _record(self, run: dict[str, Any], search: Any, grid_map: GridMap, slices: int) -> None:
         """Put the finished search's extras into ``run`` (subclasses add their own)."""
@@ -371,21 +378,12 @@ class GridPlanner(ob.Planner):
         start_yaw: float,
         goal_yaw: float,
     ) -> ob.PlannerStatus.PlannerStatusType:
-        """Add the path through ``points``. On a make_setup map the kernel's path and the
-        joins are valid by construction; on a discretised space every segment is checked with
-        the space's motion validator (a segment can cross an obstacle finer than a cell), and
-        then the valid part is added as an approximate solution."""
+        """Add the path through world ``points`` on an SE2 space (headings along the path) or
+        a discretised one. On a make_setup map the kernel's path and the joins are valid by
+        construction; on a discretised space every segment is checked with the space's motion
+        validator (a segment can cross an obstacle finer than a cell), and then the valid
+        part is added as an approximate solution."""
         si, plane = self._si, prep.plane
-        if prep.exact and not plane.se2:  # the common case, per point as lean as it gets
-            states = self._states
-            while len(states) < len(points):
-                states.append(si.allocState())
-            for state, (x, y) in zip(states, points, strict=False):
-                state[0] = x
-                state[1] = y
-            path = og.PathGeometric(si, states[: len(points)])  # one call copies them all
-            pdef.addSolutionPath(path, False, 0.0, self.getName())
-            return Status.EXACT_SOLUTION
         path = og.PathGeometric(si)
         poses = _poses(points, start_yaw, goal_yaw) if plane.se2 else [(*p, 0.0) for p in points]
         prev, cur = si.allocState(), si.allocState()

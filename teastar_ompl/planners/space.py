@@ -54,9 +54,11 @@ class Plane:
             return state.getX(), state.getY()
         return state[0], state[1]
 
-    def yaw(self, state: ob.State) -> float:
-        """A state's heading (0 in the plane)."""
-        return state.getYaw() if self.se2 else 0.0
+    def pose(self, state: ob.State) -> tuple[float, float, float]:
+        """A state's position and heading (0 in the plane), in one call."""
+        if self.se2:
+            return state.getX(), state.getY(), state.getYaw()
+        return state[0], state[1], 0.0
 
     def set(self, state: ob.State, x: float, y: float, yaw: float = 0.0) -> None:
         """Write a position (and, for SE2, a heading) into ``state``."""

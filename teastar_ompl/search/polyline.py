@@ -61,12 +61,11 @@ def polyline_length(path: np.ndarray) -> float:
     return float(np.hypot(*np.diff(path.astype(np.float64), axis=0).T).sum())
 
 
-@njit(cache=True, nogil=True)
-def _frame_points(cells, frame, first_x, first_y, last_x, last_y):
+@njit(cache=True, nogil=True, _nrt=False)  # allocates nothing: no reference counting
+def _frame_points_into(cells, frame, first_x, first_y, last_x, last_y, out):
     ox, oy, res, height, c, s = frame[0], frame[1], frame[2], frame[3], frame[4], frame[5]
     rotated = frame[6] != 0.0
     n = cells.shape[0]
-    out = np.empty((n + 2, 2), dtype=np.float64)
     out[0, 0] = first_x
     out[0, 1] = first_y
     k = 1
@@ -88,16 +87,28 @@ def _frame_points(cells, frame, first_x, first_y, last_x, last_y):
             out[k, 0] = x
             out[k, 1] = y
             k += 1
-    return out[:k]
+    return k
 
 
 def frame_points(
-    cells: np.ndarray, frame: np.ndarray, first: tuple[float, float], last: tuple[float, float]
+    cells: np.ndarray,
+    frame: np.ndarray,
+    first: tuple[float, float],
+    last: tuple[float, float],
+    out: np.ndarray | None = None,
 ) -> np.ndarray:
     """The polyline ``first``, the centres of ``cells`` ((m, 2) int64 (col, row)) in the cell
     frame ``frame`` (see `FRAME_FIELDS`), ``last``, as an (n, 2) float64 array of world
-    points, each point that repeats the one before it dropped."""
-    return _frame_points(cells, frame, first[0], first[1], last[0], last[1])
+    points, each point that repeats the one before it dropped.
+
+    With ``out`` (a C-contiguous float64 array of at least (m + 2, 2)), the points are
+    written into it and a view of its first n rows is returned: nothing is allocated.
+    """
+    if out is None:
+        out = np.empty((len(cells) + 2, 2), dtype=np.float64)
+    elif out.dtype != np.float64 or out.ndim != 2 or out.shape[1] != 2 or len(out) < len(cells) + 2:
+        raise ValueError(f"out must be float64 with at least {len(cells) + 2} rows of 2")
+    return out[: _frame_points_into(cells, frame, first[0], first[1], last[0], last[1], out)]
 
 
 __all__ = ["FRAME_FIELDS", "frame_points", "polyline_length", "turning_points"]
