@@ -268,17 +268,27 @@ class GridPlanner(ob.Planner):
         if not goal.hasType(_SAMPLEABLE):
             ou.OMPL_ERROR(f"{self.NAME}: needs a goal it can sample (a GoalState, GoalStates...)")
             return Status.UNRECOGNIZED_GOAL_TYPE
-        goal_state = self._next_goal(pis, ptc)
-        if goal_state is None:
-            return Status.INVALID_GOAL
-        x, y, goal_yaw = plane.pose(goal_state)
+        goal_cell = None
+        if prep.exact and isinstance(goal, ob.GoalState):
+            # On our map the validity checker passes a point exactly when its cell is free,
+            # and such a goal joins that cell: read the state itself, where OMPL's nextGoal
+            # would first call the checker back in Python. Any other goal goes through OMPL.
+            goal_state = goal.getState()
+            x, y, goal_yaw = plane.pose(goal_state)
+            goal_cell = grid_map.free_cell_at(x, y)
+        if goal_cell is None:
+            goal_state = self._next_goal(pis, ptc)
+            if goal_state is None:
+                return Status.INVALID_GOAL
+            x, y, goal_yaw = plane.pose(goal_state)
         goal_xy = (x, y)
 
         start = self._join(prep, start_xy, to_cell=True)
         if start is None:
             ou.OMPL_ERROR(f"{self.NAME}: start {start_xy} reaches no free cell centre")
             return Status.INVALID_START
-        goal_cell = self._join(prep, goal_xy, to_cell=False)
+        if goal_cell is None:
+            goal_cell = self._join(prep, goal_xy, to_cell=False)
         if goal_cell is None:
             ou.OMPL_ERROR(f"{self.NAME}: goal {goal_xy} is reached from no free cell centre")
             return Status.INVALID_GOAL
