@@ -75,3 +75,11 @@ def write_between(
     else:
         text = missing(text)
     path.write_text(text)
+
+
+def write_section(path: Path, begin: str, end: str, block: str, intro: str) -> None:
+    """`write_between`, appending ``intro`` (a heading and its text) and the markers to the
+    end of the file when they are not there yet."""
+    write_between(
+        path, begin, end, block, lambda text: f"{text.rstrip()}\n\n{intro}{begin}\n{block}\n{end}\n"
+    )

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine, revision, write_between  # a sibling module
+from _common import machine, revision, write_section  # a sibling module
 
 from teastar_ompl.bench.backends import _serial, execute
 from teastar_ompl.bench.experiment import ExperimentResult, ExperimentTask, experiment_seed
@@ -129,11 +129,7 @@ def main() -> None:
     )
     print(report)
     if args.readme:
-
-        def missing(text: str) -> str:
-            return f"{text.rstrip()}\n\n## Memory\n\n{BEGIN}\n{report}\n{END}\n"
-
-        write_between(README, BEGIN, END, report, missing)
+        write_section(README, BEGIN, END, report, "## Memory\n\n")
     sys.stdout.flush()
     os._exit(0)  # nanobind's leak report at exit says nothing new here
 

@@ -1061,13 +1061,7 @@ def write_readme(block: str) -> None:
         "termination condition's thread) and ours (the planner's own time outside the "
         "search), piece by piece; see its docstring.\n\n"
     )
-    _common.write_between(
-        README,
-        BEGIN,
-        END,
-        block,
-        lambda text: f"{text.rstrip()}\n\n{intro}{BEGIN}\n{block}\n{END}\n",
-    )
+    _common.write_section(README, BEGIN, END, block, intro)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -257,13 +257,7 @@ def write_readme(block: str) -> None:
         "`bench_warthog.py` runs our A\\*, JPS and TEA\\* (`solve_many`) and warthog's A\\*, "
         "jps2 and jps on the same scenario files, interleaved; see its docstring.\n\n"
     )
-    _common.write_between(
-        README,
-        BEGIN,
-        END,
-        block,
-        lambda text: f"{text.rstrip()}\n\n{intro}{BEGIN}\n{block}\n{END}\n",
-    )
+    _common.write_section(README, BEGIN, END, block, intro)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
