@@ -47,7 +47,7 @@ def _turning_points(path):
 
 def turning_points(path: np.ndarray) -> np.ndarray:
     """The vertices of a polyline where it changes direction (first and last kept), as an
-    (m, 2) int64 array. Compiled: the OMPL planners call it in every solve."""
+    (m, 2) int64 array (compiled: jump point searches and `SearchResult.waypoints` call it)."""
     path = np.ascontiguousarray(path, dtype=np.int64).reshape(-1, 2)
     if len(path) <= 2:
         return path.copy()

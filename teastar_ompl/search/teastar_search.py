@@ -96,7 +96,6 @@ class TeastarSearch:
         grid.require_free("goal", goal)
         self.grid, self.start, self.goal = grid, start, goal
         self.phase_times = {"proximity": 0.0, "projection": 0.0, "collision": 0.0, "astar": 0.0}
-        self.time_s = 0.0  # the search's own time so far: the sum of its phases'
         self.switch: tuple[int, int] | None = None
         self.straight_length = 0.0  # from the source to S, in cells
         self.mode = "astar"
@@ -110,7 +109,6 @@ class TeastarSearch:
         if near:
             self._astar = switch_search(grid, start, goal, search=search, **settings)
             self.phase_times["astar"] = time.perf_counter() - t1
-            self.time_s = sum(self.phase_times.values())
             return
 
         cells = np.empty(abs(goal[0] - start[0]) + abs(goal[1] - start[1]) + 1, dtype=np.int64)
@@ -120,7 +118,6 @@ class TeastarSearch:
         if clear:
             self.mode, self.switch = "straight", goal
             self.straight_length = math.dist(start, goal)
-            self.time_s = sum(self.phase_times.values())
             return
 
         s = int(cells[switch_index(grid.blocked, grid.stride, *start, cells, n)])
@@ -130,7 +127,6 @@ class TeastarSearch:
         self.phase_times["collision"] = t3 - t2
         self._astar = switch_search(grid, self.switch, goal, search=search, **settings)
         self.phase_times["astar"] = time.perf_counter() - t3
-        self.time_s = sum(self.phase_times.values())
 
     @property
     def status(self) -> SearchStatus:
@@ -150,10 +146,13 @@ class TeastarSearch:
         status = self._astar.step(max_expansions)
         if status == SearchStatus.FOUND and self._turns is None:
             self._turns = self._joined(self._astar.path(turns_only=True))
-        elapsed = time.perf_counter() - t0
-        self.phase_times["astar"] += elapsed
-        self.time_s += elapsed
+        self.phase_times["astar"] += time.perf_counter() - t0
         return status
+
+    @property
+    def time_s(self) -> float:
+        """The search's own time so far, seconds: the sum of its phases'."""
+        return sum(self.phase_times.values())
 
     @property
     def length(self) -> float:
