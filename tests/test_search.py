@@ -19,6 +19,7 @@ from teastar_ompl.maps import GridMap
 from teastar_ompl.maps.scenarios import read_scenarios
 from teastar_ompl.search import (
     AstarSearch,
+    JpsSearch,
     SearchGrid,
     SearchStatus,
     TeastarSearch,
@@ -28,7 +29,12 @@ from teastar_ompl.search import (
     point_segment_clear,
     teastar,
 )
-from teastar_ompl.search.polyline import frame_points, polyline_length, turning_points
+from teastar_ompl.search.polyline import (
+    frame_points,
+    frame_points_writer,
+    polyline_length,
+    turning_points,
+)
 
 
 # -- oracles ------------------------------------------------------------------------------------
@@ -294,32 +300,48 @@ def test_a_path_of_turns_only_is_the_full_paths_turning_points() -> None:
     assert same.result(turns_only=True).path.tolist() == [[11, 107]]
 
 
-@pytest.mark.parametrize("kind", ["astar", "teastar"])
+SEARCH_CLASSES = {"astar": AstarSearch, "jps": JpsSearch, "teastar": TeastarSearch}
+
+
+@pytest.mark.parametrize("kind", sorted(SEARCH_CLASSES))
 def test_path_and_length_are_the_results(kind: str) -> None:
-    """What the planners read (`path`, `length`) is what `result` gives, for both searches;
-    before the end, and with no path, `path` refuses in one line."""
+    """What the planners read (`path`, `length`, `found_path`) is what `result` gives, for
+    every search (TEA* in its three modes); the turning points are C-contiguous int64, as
+    the planners' compiled point writer needs; before the end, and with no path, `path` and
+    `found_path` refuse in one line."""
     grid = SearchGrid(GridMap.load(DATA / "arena2.map").occupied)
-    search_class = AstarSearch if kind == "astar" else TeastarSearch
+    search_class = SEARCH_CLASSES[kind]
+    modes = set()
     for s in read_scenarios(DATA / "arena2.map.scen")[::90]:
         search = search_class(grid, s.start, s.goal)
         if search.status == SearchStatus.RUNNING:
-            with pytest.raises(RuntimeError, match="has not finished"):
-                search.path()
+            for read in (search.path, search.found_path):
+                with pytest.raises(RuntimeError, match="has not finished"):
+                    read()
             assert math.isinf(search.length)
         while search.step(max_expansions=200) == SearchStatus.RUNNING:
             pass
         full = search.result()
+        turns = search.path(turns_only=True)
         np.testing.assert_array_equal(search.path(), full.path)
-        np.testing.assert_array_equal(search.path(turns_only=True), turning_points(full.path))
+        np.testing.assert_array_equal(turns, turning_points(full.path))
         assert search.length == full.length == pytest.approx(polyline_length(full.path))
+        found_turns, found_length = search.found_path()
+        np.testing.assert_array_equal(found_turns, turns)
+        assert found_length == search.length
+        assert found_turns.dtype == np.int64 and found_turns.flags.c_contiguous
+        modes.add(getattr(search, "mode", kind))
+    if kind == "teastar":
+        assert modes == {"astar", "straight", "switched"}
     walled = np.zeros((5, 9), dtype=bool)
     walled[:, 4] = True
     search = search_class(SearchGrid(walled), (0, 2), (8, 2))
     while search.step() == SearchStatus.RUNNING:
         pass
     assert search.status == SearchStatus.NO_PATH and math.isinf(search.length)
-    with pytest.raises(RuntimeError, match="found no path"):
-        search.path()
+    for read in (search.path, search.found_path):
+        with pytest.raises(RuntimeError, match="found no path"):
+            read()
 
 
 @pytest.mark.parametrize("yaw", [0.0, 0.7, -2.9])
@@ -339,3 +361,6 @@ def test_frame_points_are_the_cell_centres(yaw: float) -> None:
     assert written.base is out and written.tolist() == points.tolist()
     with pytest.raises(ValueError, match="at least 8 rows"):
         frame_points(cells, grid_map.cell_frame, first, last, out=np.zeros((7, 2)))
+    out[:] = np.nan
+    assert frame_points_writer()(cells, grid_map.cell_frame, *first, *last, out) == 5
+    assert out[:5].tolist() == points.tolist()

@@ -265,19 +265,30 @@ class GridMap:
     def free_cell_at(self, x: float, y: float) -> tuple[int, int] | None:
         """The cell holding world point (x, y) (as `world_to_cell`) when the point lies on the
         map and that cell is free, else None: what `contains_point`, `world_to_cell` and
-        `is_free` give together, in one call (the planners make it twice a solve)."""
+        `is_free` give together, in one call (the planners make it twice a solve, so on an
+        unrotated map it reads one cached tuple and indexes bytes, not numpy)."""
         if self.yaw != 0.0:
             if not self.contains_point(x, y):
                 return None
             col, row = self.world_to_cell(x, y)
             return None if self.occupied[row, col] else (col, row)
-        x0, y0, x1, y1 = self.extent
+        x0, y0, x1, y1, res, width, height, occupied = self._cell_lookup
         if not (x0 <= x <= x1 and y0 <= y <= y1):  # also False for NaN
             return None
-        width, height = self.width, self.height
-        col = min(math.floor((x - x0) / self.resolution), width - 1)
-        row = height - 1 - min(math.floor((y - y0) / self.resolution), height - 1)
-        return None if self.occupied[row, col] else (col, row)
+        col = int((x - x0) / res)  # floor, as world_to_cell's: the quotient is not negative
+        if col >= width:
+            col = width - 1
+        up = int((y - y0) / res)
+        if up >= height:
+            up = height - 1
+        row = height - 1 - up
+        return None if occupied[row * width + col] else (col, row)
+
+    @functools.cached_property
+    def _cell_lookup(self) -> tuple[Any, ...]:
+        """What `free_cell_at` reads on an unrotated map: the extent, the resolution, the
+        size in cells and the occupancy as bytes, row by row."""
+        return (*self.extent, self.resolution, self.width, self.height, self.occupied.tobytes())
 
     def is_unknown(self, col: int, row: int) -> bool:
         """Whether cell (col, row) is one the map file leaves unknown."""

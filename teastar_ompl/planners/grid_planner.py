@@ -46,12 +46,14 @@ from teastar_ompl.planners.space import (
 from teastar_ompl.planners.state_buffer import StateBuffer
 from teastar_ompl.planning import Point, join_cell, path_points, search_grid
 from teastar_ompl.search import SearchGrid, SearchStatus, warm_up
+from teastar_ompl.search.polyline import frame_points_writer
 from teastar_ompl.search.settings import KERNEL_SETTINGS
 from teastar_ompl.values import Setting, parse_settings
 
 Status = ob.PlannerStatus
 _SAMPLEABLE = ob.GOAL_SAMPLEABLE_REGION
 _RUNNING = SearchStatus.RUNNING
+_FOUND = SearchStatus.FOUND
 # Goal samples to try before INVALID_GOAL (a GoalState has one, a region many).
 _GOAL_ATTEMPTS = 100
 # States `setup` allocates for the paths (a solve adds more for a longer path): allocating one
@@ -157,6 +159,7 @@ class GridPlanner(ob.Planner):
             getattr(type(self), name).store(self, value)
         space_bounds(si)  # fail now, not inside a benchmark, on a space we cannot grid
         warm_up()  # once per process: no benchmarked solve pays for loading the kernels
+        self._write_points = frame_points_writer()  # the path's points into the states' rows
         self._si = si
         self._prepared: Prepared | None = None
         self._pending: PendingSearch | None = None
@@ -240,6 +243,9 @@ class GridPlanner(ob.Planner):
         return self.prepared().grid_map
 
     # -- the solve, step by step -----------------------------------------------------------------
+    # A solve runs once between other code (OMPL's, the search's), so its cost is the code it
+    # runs more than the work it does: the usual case (a make_setup map in the plane, a free
+    # GoalState) takes the fewest calls, every other case the general steps below it.
     def _solve(
         self, ptc: ob.PlannerTerminationCondition, run: dict[str, Any]
     ) -> ob.PlannerStatus.PlannerStatusType:
@@ -247,7 +253,7 @@ class GridPlanner(ob.Planner):
         if pdef is None:
             ou.OMPL_ERROR(f"{self.NAME}: no problem definition")
             return Status.CRASH
-        prep = self.prepared()
+        prep = self._prepared or self.prepared()
         grid_map, plane = prep.grid_map, prep.plane
         run.update(prep.extras)
 
@@ -258,43 +264,47 @@ class GridPlanner(ob.Planner):
             if pdef.getStartStateCount() == 0:
                 ou.OMPL_ERROR(f"{self.NAME}: the problem has no start state")
             return Status.INVALID_START
-        x, y, start_yaw = plane.pose(start_state)
-        start_xy = (x, y)
+        sx, sy, start_yaw = plane.pose(start_state)
 
         goal = pdef.getGoal()
         if goal is None:
             ou.OMPL_ERROR(f"{self.NAME}: the problem has no goal")
             return Status.INVALID_GOAL
-        if not goal.hasType(_SAMPLEABLE):
-            ou.OMPL_ERROR(f"{self.NAME}: needs a goal it can sample (a GoalState, GoalStates...)")
-            return Status.UNRECOGNIZED_GOAL_TYPE
         goal_cell = None
         if prep.exact and isinstance(goal, ob.GoalState):
             # On our map the validity checker passes a point exactly when its cell is free,
             # and such a goal joins that cell: read the state itself, where OMPL's nextGoal
             # would first call the checker back in Python. Any other goal goes through OMPL.
-            goal_state = goal.getState()
-            x, y, goal_yaw = plane.pose(goal_state)
-            goal_cell = grid_map.free_cell_at(x, y)
+            gx, gy, goal_yaw = plane.pose(goal.getState())
+            goal_cell = grid_map.free_cell_at(gx, gy)
         if goal_cell is None:
+            if not goal.hasType(_SAMPLEABLE):
+                ou.OMPL_ERROR(
+                    f"{self.NAME}: needs a goal it can sample (a GoalState, GoalStates...)"
+                )
+                return Status.UNRECOGNIZED_GOAL_TYPE
             goal_state = self._next_goal(pis, ptc)
             if goal_state is None:
                 return Status.INVALID_GOAL
-            x, y, goal_yaw = plane.pose(goal_state)
-        goal_xy = (x, y)
+            gx, gy, goal_yaw = plane.pose(goal_state)
+            goal_cell = self._join(prep, (gx, gy), to_cell=False)
+            if goal_cell is None:
+                ou.OMPL_ERROR(f"{self.NAME}: goal {(gx, gy)} is reached from no free cell centre")
+                return Status.INVALID_GOAL
 
-        start = self._join(prep, start_xy, to_cell=True)
+        # _join's first step, inline: on our map a start in a free cell joins that cell.
+        start = grid_map.free_cell_at(sx, sy) if prep.exact else None
         if start is None:
-            ou.OMPL_ERROR(f"{self.NAME}: start {start_xy} reaches no free cell centre")
-            return Status.INVALID_START
-        if goal_cell is None:
-            goal_cell = self._join(prep, goal_xy, to_cell=False)
-        if goal_cell is None:
-            ou.OMPL_ERROR(f"{self.NAME}: goal {goal_xy} is reached from no free cell centre")
-            return Status.INVALID_GOAL
+            start = self._join(prep, (sx, sy), to_cell=True)
+            if start is None:
+                ou.OMPL_ERROR(f"{self.NAME}: start {(sx, sy)} reaches no free cell centre")
+                return Status.INVALID_START
 
-        search = self._resume_or_start(prep, start, goal_cell)
-        budget, slices = self.slice_expansions, 0
+        if self._pending is None:
+            search = self.SEARCH(prep.grid, start, goal_cell, **prep.kernel_settings)
+        else:
+            search = self._resume_or_start(prep, start, goal_cell)
+        budget, slices = self._setting_slice_expansions, 0
         while True:
             status = search.step(budget)
             slices += 1
@@ -306,21 +316,26 @@ class GridPlanner(ob.Planner):
                 run["grid expansions INTEGER"] = search.expansions
                 run["grid slices INTEGER"] = slices
                 return Status.TIMEOUT
-        # The search itself, not its `result()`: the planner needs no result object.
-        self._record(run, search, grid_map, slices)
-        if status != SearchStatus.FOUND:
+        run["grid expansions INTEGER"] = search.expansions
+        run["grid slices INTEGER"] = slices
+        run["grid search time REAL"] = search.time_s
+        if status is not _FOUND:
+            self._record(run, search, grid_map)
             ou.OMPL_INFORM(f"{self.NAME}: the grid holds no path")
             return Status.INFEASIBLE
-        turns = search.path(turns_only=True)
-        if prep.exact and not plane.se2:  # the common case, per point as lean as it gets
-            buffer = self.state_buffer()
-            assert buffer is not None  # made for every plane space
-            buffer.reserve(len(turns) + 2)  # the start, the turning points, the goal
-            points = path_points(grid_map, start_xy, turns, goal_xy, out=buffer.rows)
-            path = og.PathGeometric(self._si, buffer.states(len(points)))  # copies them
+        turns, length = search.found_path()
+        run["grid path length REAL"] = length * grid_map.resolution
+        self._record(run, search, grid_map)
+
+        buffer = self._buffer or self.state_buffer()
+        if buffer is not None and prep.exact:  # the usual case, per point as lean as it gets
+            if len(turns) + 2 > len(buffer.rows):
+                buffer.reserve(len(turns) + 2)  # the start, the turning points, the goal
+            n = self._write_points(turns, grid_map.cell_frame, sx, sy, gx, gy, buffer.rows)
+            path = og.PathGeometric(self._si, buffer.states(n))  # copies them
             pdef.addSolutionPath(path, False, 0.0, self.getName())
             return Status.EXACT_SOLUTION
-        points = path_points(grid_map, start_xy, turns, goal_xy)
+        points = path_points(grid_map, (sx, sy), turns, (gx, gy))
         return self._add_solution(pdef, prep, goal, points.tolist(), start_yaw, goal_yaw)
 
     @staticmethod
@@ -370,14 +385,9 @@ class GridPlanner(ob.Planner):
             return pending.search
         return self.SEARCH(grid, start, goal, **prep.kernel_settings)
 
-    def _record(self, run: dict[str, Any], search: Any, grid_map: GridMap, slices: int) -> None:
-        """Put the finished search's extras into ``run`` (subclasses add their own)."""
-        run["grid expansions INTEGER"] = search.expansions
-        run["grid slices INTEGER"] = slices
-        run["grid search time REAL"] = search.time_s
-        length = search.length
-        if length != math.inf:
-            run["grid path length REAL"] = length * grid_map.resolution
+    def _record(self, run: dict[str, Any], search: Any, grid_map: GridMap) -> None:
+        """Put a finished search's own extras into ``run`` (the solve has recorded its
+        expansions, slices, time and path length); subclasses add theirs."""
 
     def _add_solution(
         self,

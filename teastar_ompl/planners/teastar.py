@@ -25,16 +25,13 @@ class TEAstar(GridPlanner):
     KERNEL: ClassVar[str] = "teastar"
     SEARCH: ClassVar[type] = TeastarSearch
 
-    def _record(
-        self, run: dict[str, Any], search: TeastarSearch, grid_map: GridMap, slices: int
-    ) -> None:
-        super()._record(run, search, grid_map, slices)
+    def _record(self, run: dict[str, Any], search: TeastarSearch, grid_map: GridMap) -> None:
         run["teastar mode VARCHAR(16)"] = search.mode
         run["teastar straight length REAL"] = search.straight_length * grid_map.resolution
         if search.switch is not None:
-            sx, sy = grid_map.cell_center(*search.switch)
-            run["teastar switch x REAL"] = sx
-            run["teastar switch y REAL"] = sy
+            run["teastar switch x REAL"], run["teastar switch y REAL"] = grid_map.cell_center(
+                *search.switch
+            )
         for phase, seconds in search.phase_times.items():
             run[_PHASE_COLUMNS[phase]] = seconds
 

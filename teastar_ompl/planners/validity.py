@@ -10,29 +10,16 @@ wall, which OMPL's sampling `DiscreteMotionValidator` does.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from time import perf_counter
 from typing import Any
 
-import numba
 import numpy as np
 import ompl.base as ob
 
 from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.planning import search_grid
+from teastar_ompl.search.entry_points import compiled_entry
 from teastar_ompl.search.line_of_sight import segment_clear
-
-
-def compiled_entry(dispatcher: Any, *args: Any) -> Callable[..., Any]:
-    """``dispatcher`` compiled for the types of ``args``, as a function that skips numba's
-    per-call type dispatch (about 40 % of a motion check from OMPL); the dispatcher itself
-    should numba's internals change. Call it only with arguments of those same types."""
-    dispatcher(*args)  # compile, or load from the cache, for these types
-    try:
-        signature = tuple(numba.typeof(a) for a in args)
-        return dispatcher.overloads[signature].entry_point
-    except (AttributeError, KeyError, TypeError):
-        return dispatcher
 
 
 class CheckClock:

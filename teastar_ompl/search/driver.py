@@ -83,6 +83,15 @@ class KernelSearch:
             return self._turns
         return self._path(turns_only)
 
+    def found_path(self) -> tuple[np.ndarray, float]:
+        """The found path's turning points (as ``path(turns_only=True)``) and its length in
+        cells, in one call: what a planner reads after every solve."""
+        if self._ws.ctl[CTL_STATUS] != _FOUND:
+            self.path(True)  # raises, saying why
+        self._owned()
+        turns = self._turns if self._turns is not None else self._path(True)
+        return turns, float(self._ws.g[self._goal])
+
     def result(self, turns_only: bool = False) -> SearchResult:
         """The outcome; call once `step` has returned FOUND or NO_PATH. ``turns_only`` as for
         `path`."""

@@ -3,9 +3,13 @@ vertices as points of a world frame (what a planner hands OMPL on every solve)."
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
+
 import numpy as np
 
 from teastar_ompl.search._kernel_cache import njit
+from teastar_ompl.search.entry_points import compiled_entry
 
 #: The layout of a cell frame (`GridMap.cell_frame`): a cell (col, row) has its centre at
 #: map-frame (res (col + 1/2), res (height - row - 1/2)), turned by the yaw (cos, sin; only
@@ -111,4 +115,24 @@ def frame_points(
     return out[: _frame_points_into(cells, frame, first[0], first[1], last[0], last[1], out)]
 
 
-__all__ = ["FRAME_FIELDS", "frame_points", "polyline_length", "turning_points"]
+@functools.cache
+def frame_points_writer() -> Callable[..., int]:
+    """`frame_points` into ``out`` without its checks or numba's type dispatch, for a caller
+    that passes the same types on every call (a planner, on every solve):
+    ``write(cells, frame, first_x, first_y, last_x, last_y, out)`` writes the points into
+    ``out`` and returns their count. ``cells`` must be a C-contiguous (m, 2) int64 array,
+    ``frame`` a `GridMap.cell_frame` (read-only float64), the four coordinates floats and
+    ``out`` a C-contiguous float64 array of at least (m + 2, 2)."""
+    frame = np.zeros(len(FRAME_FIELDS))
+    frame.flags.writeable = False  # as GridMap.cell_frame's: numba types read-only apart
+    cells, out = np.zeros((1, 2), dtype=np.int64), np.zeros((3, 2))
+    return compiled_entry(_frame_points_into, cells, frame, 0.0, 0.0, 0.0, 0.0, out)
+
+
+__all__ = [
+    "FRAME_FIELDS",
+    "frame_points",
+    "frame_points_writer",
+    "polyline_length",
+    "turning_points",
+]

@@ -161,6 +161,16 @@ class TeastarSearch:
             return self.straight_length
         return self.straight_length + self._astar.length
 
+    def found_path(self) -> tuple[np.ndarray, float]:
+        """The found path's turning points and its length in cells, as
+        `AstarSearch.found_path`."""
+        if self._astar is None:
+            return self.path(True), self.straight_length
+        turns, length = self._astar.found_path()
+        return (self._turns if self._turns is not None else self._joined(turns)), (
+            self.straight_length + length
+        )
+
     def path(self, turns_only: bool = False) -> np.ndarray:
         """The found path, as `AstarSearch.path`: the straight segment's ends, then the A*
         part's cells (with ``turns_only``, its turning points, made once: do not write to
