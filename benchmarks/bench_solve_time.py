@@ -80,8 +80,10 @@ END = "<!-- bench_solve_time: end -->"
 DEFAULT_MAP = _common.ROOT.parent / "shared" / "benchdata" / "movingai" / "random512-10-0.map"
 WORKS = (50e-6, 200e-6, 800e-6, 3e-3)  # the fixed-work planners' busy time, seconds
 # The floor planners' path states: none between start and goal, about the paper cases' median
-# (8-9), random512-10-0's median (76).
+# (8-9), random512-10-0's median (76); and the memory a floor planner sweeps before it starts,
+# as a search would: none, and Berlin_0_1024's workspace (31 MB, about this machine's L3).
 FLOOR_STATES = (2, 9, 76)
+FLOOR_SWEEPS = (0, 31 << 20)
 TARGET, ALLOWED = 30e-6, 50e-6  # ours: median(solve - search)
 SOLVE_TIME = 0.5  # below 1 s: Planner::solve(double) makes no thread
 #: Search class of each planner's kernel (`GridPlanner.KERNEL`), for the replay of planners
@@ -217,16 +219,23 @@ class FloorPlanner(ob.Planner):
     validity checker back) and goal state, add a path of ``n`` states (the start, n - 2
     copies of the goal and the goal, filled by a `StateBuffer` as ours are) and return
     EXACT_SOLUTION; each call's own time goes to ``own``. Inside a Benchmark this is the floor
-    under any planner written in Python against this wheel."""
+    under any planner written in Python against this wheel. With ``sweep`` bytes, the solve
+    first writes to every cache line of an array that large, outside its own time, as a
+    search through a workspace of that size would (ours subtract the search's time)."""
 
-    def __init__(self, si: ob.SpaceInformation, n: int) -> None:
-        super().__init__(si, f"Floor{n}")
+    def __init__(self, si: ob.SpaceInformation, n: int, sweep: np.ndarray | None = None) -> None:
+        swept = 0 if sweep is None else sweep.nbytes
+        super().__init__(si, f"Floor{n}s{swept >> 20}")
         self.n = n
+        self.key = (n, swept)
         self._si = si
         self.buffer = StateBuffer(si, n)
+        self.sweep = sweep
         self.own: list[float] = []
 
     def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
+        if self.sweep is not None:
+            self.sweep[::8] += 1.0  # one write a 64-byte line
         t0 = clock()
         status = ob.PlannerStatus.EXACT_SOLUTION
         try:
@@ -915,13 +924,16 @@ def part_c(rounds: int, per_round: int) -> dict[str, Any]:
     own_direct = {k: [] for k in direct if k != "RRTConnect"}
     own_bench = {k: [] for k in direct if k != "RRTConnect"}
     setups = []
+    sweeps = {b: np.zeros(b // 8) if b else None for b in FLOOR_SWEEPS}  # shared by the floors
     for query in queries:
         bss = make_setup(grid_map)
         set_query(bss, query.start, query.goal)
         bsi = bss.getSpaceInformation()
-        floors = [FloorPlanner(bsi, n) for n in FLOOR_STATES]
+        floors = [FloorPlanner(bsi, n, sweeps[b]) for b in FLOOR_SWEEPS for n in FLOOR_STATES]
         setups.append((bss, [og.RRTConnect(bsi), GridAstar(bsi), TEAstar(bsi), *floors]))
-    floor_own: dict[int, list[float]] = {n: [] for n in FLOOR_STATES}
+    floor_own: dict[tuple[int, int], list[float]] = {
+        (n, b): [] for b in FLOOR_SWEEPS for n in FLOOR_STATES
+    }
     load0 = load()
 
     def run_direct(query: Query) -> None:
@@ -949,7 +961,7 @@ def part_c(rounds: int, per_round: int) -> dict[str, Any]:
         ):
             name = planner.getName()
             if isinstance(planner, FloorPlanner):
-                floor_own[planner.n] += planner.own[done[name] :]
+                floor_own[planner.key] += planner.own[done[name] :]
                 continue
             times = [float(r.to_dict()["time REAL"]) for r in entry.runs]
             bench_times[name] += times
@@ -1015,15 +1027,20 @@ def report_c(c: dict[str, Any]) -> tuple[str, dict[str, Any]]:
             "",
             "The floor: a Python planner that only reads its start (`nextStart`) and goal and "
             "adds a path of n states (`StateBuffer` + `PathGeometric`), in the same "
-            "Benchmarks; its own time, us:",
+            "Benchmarks; before its clock starts, it sweeps nothing or an array the size of "
+            "Berlin_0_1024's search workspace (one write a cache line), as a search would. "
+            "Its own time, us:",
             "",
             table(
-                ["path states", "own time: median (p25-p75)"],
-                [[str(n), spread(v)] for n, v in c["floor"].items()],
+                ["path states", "memory swept first", "own time: median (p25-p75)"],
+                [
+                    [str(n), f"{b >> 20} MB" if b else "none", spread(v)]
+                    for (n, b), v in c["floor"].items()
+                ],
             ),
         ]
     )
-    facts["floor"] = {n: med(v) for n, v in c["floor"].items()}
+    facts["floor"] = {key: med(v) for key, v in c["floor"].items()}
     return text, facts
 
 
@@ -1102,12 +1119,18 @@ def findings(a: dict[str, Any], b: dict[str, Any], p: dict[str, Any], c_facts: d
     ]
     floor = c_facts.get("floor")
     if floor:
+        plain = {n: v for (n, b), v in floor.items() if not b}
+        swept = {n: v for (n, b), v in floor.items() if b}
         lines.append(
             "- **The floor inside Benchmark:** a Python planner that does nothing but read its "
             "query and add a path costs "
-            + ", ".join(f"{us(v)} us with {n} states" for n, v in floor.items())
-            + " (own time, median). Every one of its calls is a nanobind call whose cost, "
-            "between OMPL's code, is several times a warm loop's; ours sits on top of it."
+            + ", ".join(f"{us(v)} us with {n} states" for n, v in plain.items())
+            + " (own time, median); after a sweep of 31 MB (Berlin_0_1024's workspace) "
+            + ", ".join(f"{us(v)} us with {n}" for n, v in swept.items())
+            + ". Every one of its calls is a nanobind call whose cost, between OMPL's code, "
+            "is several times a warm loop's, and more on caches a large search has emptied: "
+            "ours sits on top of it, so (solve - search) charges the search's memory to the "
+            "code around it."
         )
     rrt = c_facts.get("RRTConnect")
     if rrt:
