@@ -287,10 +287,6 @@ class GridPlanner(ob.Planner):
             if goal_state is None:
                 return Status.INVALID_GOAL
             gx, gy, goal_yaw = plane.pose(goal_state)
-            goal_cell = self._join(prep, (gx, gy), to_cell=False)
-            if goal_cell is None:
-                ou.OMPL_ERROR(f"{self.NAME}: goal {(gx, gy)} is reached from no free cell centre")
-                return Status.INVALID_GOAL
 
         # _join's first step, inline: on our map a start in a free cell joins that cell.
         start = grid_map.free_cell_at(sx, sy) if prep.exact else None
@@ -299,12 +295,17 @@ class GridPlanner(ob.Planner):
             if start is None:
                 ou.OMPL_ERROR(f"{self.NAME}: start {(sx, sy)} reaches no free cell centre")
                 return Status.INVALID_START
+        if goal_cell is None:
+            goal_cell = self._join(prep, (gx, gy), to_cell=False)
+            if goal_cell is None:
+                ou.OMPL_ERROR(f"{self.NAME}: goal {(gx, gy)} is reached from no free cell centre")
+                return Status.INVALID_GOAL
 
         if self._pending is None:
             search = self.SEARCH(prep.grid, start, goal_cell, **prep.kernel_settings)
         else:
             search = self._resume_or_start(prep, start, goal_cell)
-        budget, slices = self._setting_slice_expansions, 0
+        budget, slices = self._setting_slice_expansions, 0  # the setting's slot, read directly
         while True:
             status = search.step(budget)
             slices += 1
