@@ -86,10 +86,7 @@ class KernelSearch:
     def found_path(self) -> tuple[np.ndarray, float]:
         """The found path's turning points (as ``path(turns_only=True)``) and its length in
         cells, in one call: what a planner reads after every solve."""
-        if self._ws.ctl[CTL_STATUS] != _FOUND:
-            self.path(True)  # raises, saying why
-        self._owned()
-        turns = self._turns if self._turns is not None else self._path(True)
+        turns = self.path(True)  # checks that the search found a path and still owns its data
         return turns, float(self._ws.g[self._goal])
 
     def result(self, turns_only: bool = False) -> SearchResult:
