@@ -120,16 +120,11 @@ def run_search(grid: SearchGrid, planner: str, start: Cell, goal: Cell, **settin
 
 
 def path_points(
-    grid_map: GridMap,
-    start_xy: Point,
-    cells: np.ndarray,
-    goal_xy: Point,
-    out: np.ndarray | None = None,
+    grid_map: GridMap, start_xy: Point, cells: np.ndarray, goal_xy: Point
 ) -> np.ndarray:
     """The world path as an (n, 2) array: the start point, the centres of ``cells``, the goal
-    point (repeated points dropped); written into ``out`` when given (see `frame_points`).
-    Compiled: the planners call it on every solve."""
-    return frame_points(cells, grid_map.cell_frame, start_xy, goal_xy, out)
+    point (repeated points dropped), compiled (`frame_points`)."""
+    return frame_points(cells, grid_map.cell_frame, start_xy, goal_xy)
 
 
 @dataclass(frozen=True)
