@@ -245,7 +245,10 @@ class GridPlanner(ob.Planner):
     # -- the solve, step by step -----------------------------------------------------------------
     # A solve runs once between other code (OMPL's, the search's), so its cost is the code it
     # runs more than the work it does: the usual case (a make_setup map in the plane, a free
-    # GoalState) takes the fewest calls, every other case the general steps below it.
+    # GoalState) takes the fewest calls, every other case the general steps below it. The
+    # first steps of _join, _resume_or_start, prepared() and state_buffer() are inline here
+    # on purpose: calling the helpers instead measured 93 against 83 us outside the search in
+    # teastar bench on the paper cases (benchmarks/bench_overhead.py, interleaved).
     def _solve(
         self, ptc: ob.PlannerTerminationCondition, run: dict[str, Any]
     ) -> ob.PlannerStatus.PlannerStatusType:
@@ -253,7 +256,7 @@ class GridPlanner(ob.Planner):
         if pdef is None:
             ou.OMPL_ERROR(f"{self.NAME}: no problem definition")
             return Status.CRASH
-        prep = self.prepared()
+        prep = self._prepared or self.prepared()
         grid_map, plane = prep.grid_map, prep.plane
         run.update(prep.extras)
 
@@ -288,18 +291,24 @@ class GridPlanner(ob.Planner):
                 return Status.INVALID_GOAL
             gx, gy, goal_yaw = plane.pose(goal_state)
 
-        start = self._join(prep, (sx, sy), to_cell=True)
+        # _join's first step, inline: on our map a start in a free cell joins that cell.
+        start = grid_map.free_cell_at(sx, sy) if prep.exact else None
         if start is None:
-            ou.OMPL_ERROR(f"{self.NAME}: start {(sx, sy)} reaches no free cell centre")
-            return Status.INVALID_START
+            start = self._join(prep, (sx, sy), to_cell=True)
+            if start is None:
+                ou.OMPL_ERROR(f"{self.NAME}: start {(sx, sy)} reaches no free cell centre")
+                return Status.INVALID_START
         if goal_cell is None:
             goal_cell = self._join(prep, (gx, gy), to_cell=False)
             if goal_cell is None:
                 ou.OMPL_ERROR(f"{self.NAME}: goal {(gx, gy)} is reached from no free cell centre")
                 return Status.INVALID_GOAL
 
-        search = self._resume_or_start(prep, start, goal_cell)
-        budget, slices = self.slice_expansions, 0
+        if self._pending is None:
+            search = self.SEARCH(prep.grid, start, goal_cell, **prep.kernel_settings)
+        else:
+            search = self._resume_or_start(prep, start, goal_cell)
+        budget, slices = self._setting_slice_expansions, 0  # the setting's slot, read directly
         while True:
             status = search.step(budget)
             slices += 1
@@ -322,9 +331,10 @@ class GridPlanner(ob.Planner):
         run["grid path length REAL"] = length * grid_map.resolution
         self._record(run, search, grid_map)
 
-        buffer = self.state_buffer()
+        buffer = self._buffer or self.state_buffer()
         if buffer is not None and prep.exact:  # the usual case, per point as lean as it gets
-            buffer.reserve(len(turns) + 2)  # the start, the turning points, the goal
+            if len(turns) + 2 > len(buffer.rows):
+                buffer.reserve(len(turns) + 2)  # the start, the turning points, the goal
             n = self._write_points(turns, grid_map.cell_frame, sx, sy, gx, gy, buffer.rows)
             path = og.PathGeometric(self._si, buffer.states(n))  # copies them
             pdef.addSolutionPath(path, False, 0.0, self.getName())
