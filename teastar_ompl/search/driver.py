@@ -86,7 +86,13 @@ class KernelSearch:
     def found_path(self) -> tuple[np.ndarray, float]:
         """The found path's turning points (as ``path(turns_only=True)``) and its length in
         cells, in one call: what a planner reads after every solve."""
-        turns = self.path(True)  # checks that the search found a path and still owns its data
+        # path(True)'s checks, spelled out: a planner calls this once a solve, and the
+        # version through path() measured slower in teastar bench (paper cases, GridAstar:
+        # 91 against 74 us outside the search, two interleaved rounds).
+        if self._ws.ctl[CTL_STATUS] != _FOUND:
+            self.path(True)  # raises, saying why
+        self._owned()
+        turns = self._turns if self._turns is not None else self._path(True)
         return turns, float(self._ws.g[self._goal])
 
     def result(self, turns_only: bool = False) -> SearchResult:

@@ -166,8 +166,10 @@ class TeastarSearch:
         `AstarSearch.found_path`."""
         if self._astar is None:
             return self.path(True), self.straight_length
-        _, length = self._astar.found_path()  # refuses, saying why, before a path is found
-        return self.path(True), self.straight_length + length
+        turns, length = self._astar.found_path()
+        return (self._turns if self._turns is not None else self._joined(turns)), (
+            self.straight_length + length
+        )
 
     def path(self, turns_only: bool = False) -> np.ndarray:
         """The found path, as `AstarSearch.path`: the straight segment's ends, then the A*
