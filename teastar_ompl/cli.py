@@ -226,6 +226,7 @@ def _cmd_scen(args: argparse.Namespace) -> int:
     from teastar_ompl.maps.scenarios import check_scenarios, find_scenario_map, read_scenarios
     from teastar_ompl.scenario_runs import run_scenarios, write_paths
     from teastar_ompl.search import warm_up
+    from teastar_ompl.search.batch import default_threads
 
     settings = _kernel_settings(args)
     paths_file = _output_file(args.paths, "--paths")
@@ -234,7 +235,8 @@ def _cmd_scen(args: argparse.Namespace) -> int:
     grid_map = GridMap.load(map_path)
     check_scenarios(scenarios, grid_map, args.scen)
     warm_up()
-    summary, runs = run_scenarios(grid_map, scenarios, args.planner, **settings)
+    threads = default_threads() if args.threads is None else args.threads
+    summary, runs = run_scenarios(grid_map, scenarios, args.planner, threads=threads, **settings)
     summary = {"planner": args.planner, "scen": str(args.scen), "map": str(map_path), **summary}
     if paths_file:
         write_atomically(paths_file, lambda tmp: write_paths(tmp, grid_map, runs))
@@ -403,6 +405,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scen", type=Path, help="Moving AI .scen file")
     p.add_argument("--map", type=Path, help="the .map (default: found beside the .scen)")
     p.add_argument("--paths", type=Path, help="write one JSON line per scenario here")
+    p.add_argument(
+        "--threads",
+        type=int,
+        help="threads that share the scenarios (default: the cores this process may use)",
+    )
     _add_kernel_options(p)
     p.set_defaults(run=_cmd_scen)
 

@@ -74,7 +74,12 @@ class ScenarioRuns:
 
 
 def run_scenarios(
-    grid_map: GridMap, scenarios: Sequence[Scenario], planner: str, **settings: Any
+    grid_map: GridMap,
+    scenarios: Sequence[Scenario],
+    planner: str,
+    *,
+    threads: int = 1,
+    **settings: Any,
 ) -> tuple[dict[str, Any], ScenarioRuns]:
     """Solve every scenario with ``planner`` ("astar", "jps", "teastar") in one compiled call
     (`teastar_ompl.search.solve_many`); returns the summary and the runs.
@@ -83,7 +88,7 @@ def run_scenarios(
     loop (no loading; call `teastar_ompl.search.warm_up` first to keep compilation out).
     """
     queries = np.array([(*s.start, *s.goal) for s in scenarios], dtype=np.int64).reshape(-1, 4)
-    batch = solve_many(search_grid(grid_map), queries, planner, **settings)
+    batch = solve_many(search_grid(grid_map), queries, planner, threads=threads, **settings)
     runs = ScenarioRuns(tuple(scenarios), planner, dict(settings), batch)
     return runs.summary(), runs
 

@@ -1,10 +1,11 @@
-"""Many queries on one grid in one compiled call: A*, JPS or TEA* (with either from S).
+"""Many queries on one grid in compiled loops: A*, JPS or TEA* (with either from S).
 
-`solve_many` checks every query at once with numpy, then one numba loop runs them all, so a
-query costs no Python: no driver objects, no result objects, no dispatch. Each query's time is
-taken inside the loop by ``clock_gettime(CLOCK_MONOTONIC)``, called from nopython code through
-an LLVM declaration (`_clock_ns`): numba has no ``time`` functions in nopython mode, and a
-ctypes function pointer would stop the kernel from being cached, whereas a declared C symbol is
+`solve_many` checks every query at once with numpy, then numba loops run them in chunks of
+about 50 ms, on one thread or several (each with its own workspace), so a query costs no
+Python: no driver objects, no result objects, no dispatch. Each query's time is taken inside
+the loop by ``clock_gettime(CLOCK_MONOTONIC)``, called from nopython code through an LLVM
+declaration (`_clock_ns`): numba has no ``time`` functions in nopython mode, and a ctypes
+function pointer would stop the kernel from being cached, whereas a declared C symbol is
 resolved again when the cached code is loaded. One call costs about 20 ns (vDSO).
 
 This file's kernels hold compiled copies of the A*, JPS and line kernels of other files; the
@@ -14,7 +15,9 @@ package's cache locator (`_kernel_cache`) makes an edit to any of them recompile
 from __future__ import annotations
 
 import math
+import os
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -34,6 +37,7 @@ from teastar_ompl.search.line_of_sight import trace_centres
 from teastar_ompl.search.search_grid import CTL_EXPANSIONS, CTL_STAMP, SearchGrid
 from teastar_ompl.search.settings import kernel_settings
 from teastar_ompl.search.teastar_search import switch_index
+from teastar_ompl.values import integer
 
 #: TEA* modes by code, as `TeastarResult.mode` names them.
 MODES = ("astar", "straight", "switched")
@@ -162,7 +166,8 @@ class BatchResult:
         expansions: nodes expanded (jump points for JPS; TEA*: by its search from S only).
         times_s: each query's wall time inside the compiled loop (monotonic clock; zeros on
             a platform without clock_gettime).
-        wall_s, cpu_s: wall and thread CPU time of the whole call, checks included.
+        wall_s, cpu_s: wall time of the whole call, checks included, and the CPU time of
+            the threads that solved it.
         mode: TEA* only, each query's mode (``"astar"``, ``"straight"``, ``"switched"``);
             empty for A* and JPS.
         switch: TEA* only, (n, 2) switching points as (col, row); (-1, -1) in ``"astar"``
@@ -219,20 +224,59 @@ def check_queries(grid: SearchGrid, queries: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(q)
 
 
+#: Wall time a chunk of queries aims at: between two chunks the calling thread handles signals
+#: (Ctrl-C, SIGTERM), and idle threads take the next chunk.
+_CHUNK_S = 0.05
+_FIRST_CHUNK = 8
+
+
+def default_threads() -> int:
+    """The cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+class _Chunks:
+    """Hands out consecutive ranges of the queries, sized to take about `_CHUNK_S` each."""
+
+    def __init__(self, n: int) -> None:
+        self._n, self._next, self._lock = n, 0, threading.Lock()
+        self.stop = False
+
+    def take(self, size: int) -> tuple[int, int] | None:
+        with self._lock:
+            if self.stop or self._next >= self._n:
+                return None
+            i = self._next
+            self._next = min(self._n, i + max(1, size))
+            return i, self._next
+
+
 def solve_many(
-    grid: SearchGrid, queries: np.ndarray, planner: str = "astar", **settings: Any
+    grid: SearchGrid,
+    queries: np.ndarray,
+    planner: str = "astar",
+    *,
+    threads: int = 1,
+    **settings: Any,
 ) -> BatchResult:
     """Solve every query of ``queries`` ((n, 4) ints: start col, row, goal col, row) on
-    ``grid`` in one compiled call.
+    ``grid`` in compiled code.
 
     Args:
         planner: ``"astar"``, ``"jps"`` or ``"teastar"``.
+        threads: how many threads share the queries (each with its own workspace; the
+            kernels release the GIL); `default_threads` gives the cores this process may use.
+            The results do not depend on it and come in input order.
         settings: as the one-query drivers take them: ``connectivity``, ``weight``,
             ``precompute_heuristic`` (A*); ``weight`` (JPS); and for TEA* ``proximity`` and
             ``search`` (``"astar"`` or ``"jps"``, its search from the switching point).
 
-    The results equal those of `astar`, `jps_search.jps` and `teastar` one by one. The grid's
-    workspace is taken over (a search running on it goes stale).
+    The results equal those of `astar`, `jps_search.jps` and `teastar` one by one. The
+    queries run in chunks of about 50 ms, so Ctrl-C and SIGTERM stop a long batch between two
+    chunks. The calling thread's workspace is taken over (a search running on it goes stale).
 
     Raises:
         QueryError: a start or goal outside the grid or blocked (the first such row).
@@ -240,15 +284,11 @@ def solve_many(
     """
     t0, c0 = time.perf_counter(), time.thread_time()
     s = batch_settings(planner, settings)
+    threads = integer(threads, "threads", low=1, high=1024)
     q = check_queries(grid, queries)
     n = q.shape[0]
     use_jps = s["search"] == "jps"
     bits = packed(grid) if use_jps else None
-    ws = grid.workspace
-    ws.next_stamp(q)  # claims the workspace; the kernel stamps each query afresh
-    hfull = _NO_TABLE
-    if s["precompute_heuristic"]:
-        hfull = np.zeros(grid.blocked.size, dtype=np.float64)
     teastar = planner == "teastar"
     lengths = np.empty(n, dtype=np.float64)
     expansions = np.empty(n, dtype=np.int64)
@@ -256,7 +296,7 @@ def solve_many(
     modes = np.empty(n, dtype=np.int8)
     switches = np.empty((n, 2), dtype=np.int64)
     no_bits = np.zeros(1, dtype=np.uint64)
-    solve_kernel(
+    fixed = (
         teastar,
         use_jps,
         float(s["proximity"]) if teastar else 0.0,
@@ -264,14 +304,59 @@ def solve_many(
         grid.moves,
         bits.bits if bits else (no_bits, no_bits, 0),
         grid.stride,
-        ws.arrays,
-        q,
-        s["connectivity"] == 8,
-        float(s["weight"]),
-        hfull,
-        np.empty(grid.width + grid.height + 1 if teastar else 0, dtype=np.int64),
-        (lengths, expansions, times, modes, switches),
     )
+    eight, weight = s["connectivity"] == 8, float(s["weight"])
+    chunks = _Chunks(n)
+    helpers_cpu: list[float] = []
+
+    def work() -> None:
+        """Solve chunk after chunk on this thread's workspace until none is left."""
+        cpu = time.thread_time()
+        ws = grid.workspace
+        ws.next_stamp(q)  # claims the workspace; the kernel stamps each query afresh
+        hfull = np.zeros(grid.blocked.size) if s["precompute_heuristic"] else _NO_TABLE
+        cells = np.empty(grid.width + grid.height + 1 if teastar else 0, dtype=np.int64)
+        size = _FIRST_CHUNK
+        while (span := chunks.take(size)) is not None:
+            i, j = span
+            t = time.perf_counter()
+            solve_kernel(
+                *fixed,
+                ws.arrays,
+                q[i:j],
+                eight,
+                weight,
+                hfull,
+                cells,
+                (lengths[i:j], expansions[i:j], times[i:j], modes[i:j], switches[i:j]),
+            )
+            took = time.perf_counter() - t
+            # the next chunk sized to take about _CHUNK_S at this chunk's pace (at most 4x)
+            size = int(min(4 * size, max(1, size * _CHUNK_S / max(took, 1e-6))))
+        if threading.current_thread() is not caller:
+            helpers_cpu.append(time.thread_time() - cpu)
+
+    failures: list[BaseException] = []
+
+    def helper() -> None:
+        try:
+            work()
+        except BaseException as exc:  # handed to the caller: no query may be left unsolved
+            chunks.stop = True
+            failures.append(exc)
+
+    caller = threading.current_thread()
+    helpers = [threading.Thread(target=helper, daemon=True) for _ in range(min(threads, n) - 1)]
+    for t in helpers:
+        t.start()
+    try:
+        work()
+    finally:
+        chunks.stop = True  # after Ctrl-C the helpers end with their current chunk
+        for t in helpers:
+            t.join()
+    if failures:
+        raise failures[0]
     if _MONOTONIC is None:
         times[:] = 0.0
     mode = np.array(MODES)[modes] if teastar else np.empty(0, dtype="<U8")
@@ -280,7 +365,7 @@ def solve_many(
         expansions,
         times,
         time.perf_counter() - t0,
-        time.thread_time() - c0,
+        time.thread_time() - c0 + sum(helpers_cpu),
         mode,
         switches if teastar else np.empty((0, 2), dtype=np.int64),
     )

@@ -1,15 +1,17 @@
 """`KernelSearch`: what the resumable searches (A*, jump point search) share.
 
-A search owns its grid's workspace from its construction until another search starts on the
-grid; it runs its kernel in slices (`step`), keeps its own clock (``time_s``: the checks, the
-set-up, every slice, and the path's reconstruction from the parents, the last part of any
-A*), and gives its path once finished (`result`). A subclass starts its kernel in
-``__init__`` (after `_claim`), and implements `_run` and `_path`.
+A search owns its thread's workspace of the grid from its construction until another search
+starts on the grid in that thread (threads never share a workspace); it runs its kernel in
+slices (`step`), keeps its own clock (``time_s``: the checks, the set-up, every slice, and the
+path's reconstruction from the parents, the last part of any A*), and gives its path once
+finished (`result`). A subclass starts its kernel in ``__init__`` (after `_claim`), and
+implements `_run` and `_path`.
 """
 
 from __future__ import annotations
 
 import math
+import threading
 import time
 
 import numpy as np
@@ -20,6 +22,7 @@ from teastar_ompl.search.search_grid import CTL_EXPANSIONS, CTL_STATUS, SearchGr
 _FOUND = int(SearchStatus.FOUND)
 _STATUSES = tuple(SearchStatus)  # by code, without the enum's call
 _STALE = "another search has started on this grid since this one"
+_FOREIGN = "a search runs in the thread that started it (each thread has its own workspace)"
 _UNFINISHED = "the search has not finished; call step() until it does"
 _NO_PATH = "the search found no path"
 
@@ -34,13 +37,16 @@ class KernelSearch:
         self.grid = grid
         self._start = grid.index(*start)
         self._goal = grid.index(*goal)
-        self._ws = grid.workspace
+        self._ws = grid.workspace  # the calling thread's
+        self._thread = threading.get_ident()
         self._ws.next_stamp(self)
         self._turns: np.ndarray | None = None  # the turning points, once found
 
     def _owned(self) -> None:
         if self._ws.owner is not self:
             raise RuntimeError(_STALE)
+        if threading.get_ident() != self._thread:
+            raise RuntimeError(_FOREIGN)
 
     @property
     def status(self) -> SearchStatus:

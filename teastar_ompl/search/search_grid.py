@@ -6,6 +6,7 @@ no bounds checks: cell (col c, row r) lives at flat index ``(r + 1) * stride + (
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -128,22 +129,44 @@ class SearchGrid:
         self.blocked = padded.ravel()
         # Made here, not in the first search, so that no search's time includes it.
         self.moves = legal_moves(self.blocked, self.stride)
-        self._workspace: Workspace | None = None
+        # The kernels release the GIL, so two threads searching one workspace would write
+        # each other's parents: every thread gets its own, freed when the thread ends.
+        self._local = threading.local()
         self._derived: dict[str, Any] = {}
+        self._derived_lock = threading.Lock()
 
     @property
     def workspace(self) -> Workspace:
-        """The search arrays, allocated on first use."""
-        if self._workspace is None:
-            self._workspace = Workspace(self.blocked.size)
-        return self._workspace
+        """The calling thread's search arrays, allocated on its first use."""
+        try:
+            return self._local.workspace
+        except AttributeError:
+            self._local.workspace = ws = Workspace(self.blocked.size)
+            return ws
 
     def derived(self, key: str, build: Callable[[SearchGrid], Any]) -> Any:
         """Data a kernel derives from this grid once (``build(self)`` on first use under
-        ``key``) and keeps with it, such as jump point search's packed rows."""
-        if key not in self._derived:
-            self._derived[key] = build(self)
-        return self._derived[key]
+        ``key``) and keeps with it, read-only, such as jump point search's packed rows."""
+        data = self._derived.get(key)
+        if data is None:
+            with self._derived_lock:  # built once even when threads ask at the same time
+                data = self._derived.get(key)
+                if data is None:
+                    data = self._derived[key] = build(self)
+        return data
+
+    def __getstate__(self) -> dict[str, Any]:
+        # Workspaces and locks belong to this process's threads; a copy makes its own.
+        state = self.__dict__.copy()
+        for name in ("_local", "_derived_lock"):
+            del state[name]
+        state["_derived"] = {}
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._local = threading.local()
+        self._derived_lock = threading.Lock()
 
     def index(self, col: int, row: int) -> int:
         """Flat index of cell (col, row)."""
