@@ -14,6 +14,7 @@ import os
 import re
 import signal
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -132,8 +133,11 @@ def _plot_target(path: Path | None) -> Path | None:
 # -- teastar plan ---------------------------------------------------------------------------------
 def _cmd_plan(args: argparse.Namespace) -> int:
     from teastar_ompl.maps import GridMap
+
+    t0 = time.perf_counter()
     from teastar_ompl.planning import plan, query_cell
 
+    loading_s = time.perf_counter() - t0
     plot = _plot_target(args.plot)
     settings = _kernel_settings(args)
     grid_map = GridMap.load(args.map, **given_options(args, MAP_OPTIONS))
@@ -144,7 +148,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         )
     query_cell(grid_map, start, "start")
     query_cell(grid_map, goal, "goal")
-    result = plan(grid_map, start, goal, args.planner, **settings)
+    from teastar_ompl.search import warm_up
+
+    t0 = time.perf_counter()
+    warm_up()  # the kernels' first use (cache load, or compilation) stays out of time_s
+    first_use_s = loading_s + time.perf_counter() - t0
+    result = plan(grid_map, start, goal, args.planner, warm=True, **settings)
     record: dict[str, Any] = {
         "planner": args.planner,
         "map": str(args.map),
@@ -152,6 +161,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         "goal": list(goal),
         "solved": result.solved,
         "time_s": result.time_s,
+        "time_repeats": result.time_repeats,
         "path_length": result.length if result.solved else None,
         "expansions": result.result.expansions,
         "path": result.path.tolist(),
@@ -164,10 +174,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             straight_length=r.straight_length * grid_map.resolution,
             phase_times=r.phase_times,
         )
+    if args.verbose:
+        record["first_use_s"] = first_use_s
     if plot:
         from teastar_ompl.plotting import label_text, plot_paths
 
-        text = label_text(result.time_s, result.length) if result.solved else "no path"
+        text = (
+            label_text(result.time_s, result.length, result.time_repeats)
+            if result.solved
+            else "no path"
+        )
         plot_paths(
             grid_map,
             [result.path],
@@ -206,7 +222,7 @@ def _print_plan(args: Any, grid_map: Any, result: Any, record: dict[str, Any], p
     if not result.solved:
         print("no path")
     else:
-        print(f"time        {result.time_s:.6f} s")
+        print(f"time        {result.time_s:.6f} s ({_repeats(result.time_repeats)})")
         print(f"path length {result.length:.4f}")
         print(f"expansions  {result.result.expansions}")
         if record.get("switch"):
@@ -217,6 +233,16 @@ def _print_plan(args: Any, grid_map: Any, result: Any, record: dict[str, Any], p
             )
     if plot:
         print(f"plot        {plot}")
+    if "first_use_s" in record:
+        print(
+            f"first use   {record['first_use_s']:.3f} s (loading the kernels, or compiling "
+            "them on a first run; not in the time above)"
+        )
+
+
+def _repeats(count: int) -> str:
+    """What a warm search time holds, said beside it."""
+    return "one warm run" if count == 1 else f"median of {count} warm runs"
 
 
 # -- teastar scen ---------------------------------------------------------------------------------
@@ -399,6 +425,9 @@ def build_parser() -> argparse.ArgumentParser:
     add_options(p, MAP_OPTIONS)
     p.add_argument("--plot", type=Path, help="draw the map and path to this picture (.png, ...)")
     _add_kernel_options(p)
+    p.add_argument(
+        "--verbose", action="store_true", help="also show the kernels' first-use (loading) time"
+    )
     p.set_defaults(run=_cmd_plan)
 
     p = sub.add_parser("scen", help="solve every scenario of a Moving AI .scen file")

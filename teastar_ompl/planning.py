@@ -8,6 +8,8 @@ path runs from the exact start point through cell centres to the exact goal poin
 from __future__ import annotations
 
 import math
+import statistics
+import threading
 import time
 import weakref
 from collections.abc import Callable
@@ -26,6 +28,7 @@ from teastar_ompl.search import (
     astar,
     jps,
     teastar,
+    warm_up,
 )
 from teastar_ompl.search.line_of_sight import point_segment_clear
 from teastar_ompl.search.polyline import frame_points
@@ -35,17 +38,31 @@ Point = tuple[float, float]
 Cell = tuple[int, int]
 # Candidate cells for joining a point to the grid: its own cell, then the 8 around it.
 _AROUND = [(0, 0)] + [(dc, dr) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dc or dr]
+#: ``plan(..., warm=True)`` repeats a search until the repeats took this long in all, with at
+#: least `WARM_MIN_REPEATS` (unless they took `WARM_LONG_S` by then) and at most
+#: `WARM_MAX_REPEATS`: a search of a fraction of a millisecond moves by up to 2x from one run
+#: to the next on a loaded machine, and its median over 50 ms does not.
+WARM_BUDGET_S = 0.05
+WARM_MIN_REPEATS = 5
+WARM_MAX_REPEATS = 101
+WARM_LONG_S = 0.5
 
 # One search grid per map, for as long as the map lives (a GridMap is immutable, so the grid
 # never goes stale). Kept here, not on the map, so maps pickle as what they are.
+# Threads share the grid (each searches its own workspace of it, see `SearchGrid.workspace`).
 _SEARCH_GRIDS: weakref.WeakKeyDictionary[GridMap, SearchGrid] = weakref.WeakKeyDictionary()
+_SEARCH_GRIDS_LOCK = threading.Lock()
 
 
 def search_grid(grid_map: GridMap) -> SearchGrid:
-    """The map's `SearchGrid`, built on first use and kept while the map lives."""
+    """The map's `SearchGrid`, built on first use and kept while the map lives; one for all
+    threads."""
     grid = _SEARCH_GRIDS.get(grid_map)
     if grid is None:
-        grid = _SEARCH_GRIDS[grid_map] = SearchGrid(grid_map.occupied)
+        with _SEARCH_GRIDS_LOCK:
+            grid = _SEARCH_GRIDS.get(grid_map)
+            if grid is None:
+                grid = _SEARCH_GRIDS[grid_map] = SearchGrid(grid_map.occupied)
     return grid
 
 
@@ -139,8 +156,10 @@ class MapPlan:
         length: the length of ``path`` in world units.
         grid_length: the length between the start and goal cells' centres (the kernel's
             length times the resolution), the length the paper measures.
-        time_s: the search's own time (no loading, no compiling).
+        time_s: the search's own time (no loading, no compiling): of one run, or with
+            ``plan(..., warm=True)`` the median of ``time_repeats`` runs.
         switch: TEA*'s switching point S in world coordinates, if any.
+        time_repeats: how many runs ``time_s`` is the median of.
     """
 
     planner: str
@@ -150,6 +169,7 @@ class MapPlan:
     grid_length: float
     time_s: float
     switch: Point | None
+    time_repeats: int = 1
 
     @property
     def solved(self) -> bool:
@@ -158,21 +178,40 @@ class MapPlan:
 
 
 def plan(
-    grid_map: GridMap, start_xy: Point, goal_xy: Point, planner: str = "teastar", **settings: Any
+    grid_map: GridMap,
+    start_xy: Point,
+    goal_xy: Point,
+    planner: str = "teastar",
+    *,
+    warm: bool = False,
+    **settings: Any,
 ) -> MapPlan:
     """Plan from ``start_xy`` to ``goal_xy`` (world units) on ``grid_map``.
 
-    ``settings`` go to the kernel (see `teastar_ompl.search.settings`). Raises QueryError for
-    a start or goal off the map or blocked, SettingError for a bad setting.
+    ``settings`` go to the kernel (see `teastar_ompl.search.settings`). The time is of the one
+    search, unless ``warm``: then the kernels are loaded first (`teastar_ompl.search.warm_up`,
+    once per process) and the time is the median of repeated searches (`WARM_BUDGET_S`), so
+    a single query's time holds neither loading nor a first run's cold caches. Raises
+    QueryError for a start or goal off the map or blocked, SettingError for a bad setting.
     """
     if planner not in KERNELS:
         raise QueryError(f"unknown planner {planner!r}; choose from {', '.join(KERNELS)}")
     start = query_cell(grid_map, start_xy, "start")
     goal = query_cell(grid_map, goal_xy, "goal")
     grid = search_grid(grid_map)
-    t0 = time.perf_counter()
-    result = run_search(grid, planner, start, goal, **settings)
-    elapsed = time.perf_counter() - t0
+    if warm:
+        warm_up()
+    times: list[float] = []
+    total = 0.0
+    while True:
+        t0 = time.perf_counter()
+        result = run_search(grid, planner, start, goal, **settings)
+        times.append(time.perf_counter() - t0)
+        total += times[-1]
+        if not warm or len(times) == WARM_MAX_REPEATS or total >= WARM_LONG_S:
+            break
+        if total >= WARM_BUDGET_S and len(times) >= WARM_MIN_REPEATS:
+            break
     switch = None
     if isinstance(result, TeastarResult) and result.switch is not None:
         switch = grid_map.cell_center(*result.switch)
@@ -187,6 +226,7 @@ def plan(
         path=path,
         length=length,
         grid_length=result.length * grid_map.resolution,
-        time_s=elapsed,
+        time_s=statistics.median(times),
         switch=switch,
+        time_repeats=len(times),
     )

@@ -358,9 +358,13 @@ def draw_path(
     return note
 
 
-def label_text(time_s: float, length: float) -> str:
-    """The label the paper writes beside each path."""
-    return f"Processing time = {time_s:.3e} s\nPath length = {length:.4f}"
+def label_text(time_s: float, length: float, runs: int | None = None) -> str:
+    """The label the paper writes beside each path; with ``runs``, the time is said to be
+    the median of that many warm runs."""
+    what = ""
+    if runs is not None:
+        what = " (one warm run)" if runs == 1 else f" (median of {runs} warm runs)"
+    return f"Processing time{what} = {time_s:.3e} s\nPath length = {length:.4f}"
 
 
 # -- texts beside the goals -------------------------------------------------------------------

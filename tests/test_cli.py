@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -80,6 +81,68 @@ def test_plan_text_output(capsys) -> None:
     code, out, _ = run(capsys, "plan", ARENA2, "--start", "11.5,101.5", "--goal", "273.5,1.5")
     assert code == 0
     assert "path length" in out and "expansions" in out and "switch S" in out
+
+
+def test_plan_reports_the_warm_search_time(tmp_path: Path) -> None:
+    """A fresh ``teastar plan`` process reports what the search takes warm (the median of
+    repeats, with their count), not its first, cold call: within 2x of the median of warm
+    ``plan()`` calls in this process for the same query. The first use is said only with
+    --verbose."""
+    from teastar_ompl.planning import plan
+
+    argv = ["plan", "paper-arena", "--start", "5,5", "--goal", "90,90"]
+    command = [sys.executable, "-m", "teastar_ompl.cli", *argv]
+    done = subprocess.run([*command, "--json"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    record = json.loads(done.stdout)
+    assert "first_use_s" not in record
+    assert 5 <= record["time_repeats"] <= 101
+    arena = GridMap.load("paper-arena")
+    plan(arena, (5, 5), (90, 90), warm=True)
+    warm = sorted(plan(arena, (5, 5), (90, 90)).time_s for _ in range(51))[25]
+    assert warm / 2 < record["time_s"] < 2 * warm, (record["time_s"], warm)
+    verbose = subprocess.run([*command, "--verbose"], capture_output=True, text=True, timeout=300)
+    lines = verbose.stdout.splitlines()
+    assert verbose.returncode == 0 and verbose.stderr == ""
+    assert re.fullmatch(r"time +[0-9.]+ s \(median of \d+ warm runs\)", lines[2]), lines
+    assert lines[-1].startswith("first use ") and "not in the time above" in lines[-1]
+    quiet = subprocess.run(command, capture_output=True, text=True, timeout=300).stdout
+    assert "first use" not in quiet and "warm runs" in quiet
+
+
+def test_plan_warm_repeats_short_searches_only() -> None:
+    from teastar_ompl import planning
+
+    arena = GridMap.load("paper-arena")
+    once = planning.plan(arena, (5, 5), (90, 90))
+    assert once.time_repeats == 1
+    warm = planning.plan(arena, (5, 5), (90, 90), warm=True)
+    assert planning.WARM_MIN_REPEATS <= warm.time_repeats <= planning.WARM_MAX_REPEATS
+    assert warm.length == once.length and warm.path.tolist() == once.path.tolist()
+    # A search whose first runs take WARM_LONG_S is not repeated to five.
+    planning.WARM_LONG_S, before = 0.0, planning.WARM_LONG_S
+    try:
+        assert planning.plan(arena, (5, 5), (90, 90), warm=True).time_repeats == 1
+    finally:
+        planning.WARM_LONG_S = before
+
+
+def test_plan_plot_label_says_which_time(tmp_path: Path, monkeypatch) -> None:
+    from teastar_ompl import plotting
+
+    texts = []
+    real = plotting.plot_paths
+
+    def spy(*args, **kwargs):
+        texts.extend(kwargs["texts"])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(plotting, "plot_paths", spy)
+    plot = tmp_path / "p.png"
+    assert (
+        main(["plan", "paper-arena", "--start", "5,5", "--goal", "90,90", "--plot", str(plot)]) == 0
+    )
+    assert re.match(r"Processing time \(median of \d+ warm runs\) = ", texts[0]), texts
 
 
 def test_plan_unreachable_goal_is_no_path(capsys, tmp_path: Path) -> None:
