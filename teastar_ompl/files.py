@@ -1,13 +1,20 @@
 """Reading input files and writing result files so that a failure never corrupts what was there.
 
 Every result file is written aside, flushed to disk and renamed over its name, so a crash, a
-kill or a power cut leaves either the old file or the new one, never half of one.
+kill or a power cut leaves either the old file or the new one, never half of one. The file
+aside is named ``.<name>.teastar-<random>.tmp<suffix>`` (`TEMPORARY`): a name only we make, so
+that the clean-up after a killed run (`is_temporary`) can never take a user's file for one.
+
+Outputs go only to regular files or new paths (`output_path`): a folder, a FIFO, a device or
+a socket is refused, and a symlink is followed (its target is written, the link stays).
 """
 
 from __future__ import annotations
 
 import functools
 import os
+import re
+import stat
 import sys
 import tempfile
 from collections.abc import Callable
@@ -44,18 +51,58 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
+_KINDS = (
+    (stat.S_ISDIR, "a folder"),
+    (stat.S_ISFIFO, "a FIFO"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def output_path(path: str | Path) -> Path:
+    """Where a result written to ``path`` goes: ``path`` itself when it is new or a regular
+    file; the file a symlink points to when ``path`` is one (the target is replaced, the link
+    stays, as a plain ``open`` would write through it). TeastarError (one line) when that is
+    a folder, a FIFO, a device or a socket: renaming a file over one would replace it (as
+    root, ``/dev/full`` becomes a file), so outputs go only to regular files or new paths.
+    Callers check their outputs with it before any work."""
+    path = Path(path)
+    if path.is_symlink():
+        try:
+            path = path.resolve(strict=False)
+        except (OSError, RuntimeError):  # a loop of links
+            raise TeastarError(f"{path}: cannot follow the symlink (a loop)") from None
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        return path
+    except OSError as exc:
+        raise TeastarError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    if stat.S_ISREG(mode):
+        return path
+    kind = next((name for test, name in _KINDS if test(mode)), "not a regular file")
+    raise TeastarError(f"{path}: is {kind}; outputs are written only to regular files or new paths")
+
+
 def write_atomically(path: str | Path, write: Callable[[Path], Any]) -> Path:
     """Call ``write(tmp)`` on a temporary file beside ``path``, flush it to disk, then rename
     it over ``path``, so a failure never leaves a half-written file where a good one was.
 
-    The file gets the permissions the umask gives a new file (``mkstemp`` alone would make
-    it private to its owner).
+    ``path`` goes through `output_path` first: a folder, FIFO, device or socket is refused
+    (TeastarError) and a symlink is written through (the temporary file goes beside its
+    target, which is replaced; the link stays). The file gets the permissions the umask gives
+    a new file (``mkstemp`` alone would make it private to its owner). Returns ``path``.
     """
-    path = Path(path)
+    given = path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _naming(exc, path) from None
+    path = output_path(path)
+    try:
         fd, tmp = tempfile.mkstemp(
-            dir=path.parent, prefix=temporary_prefix(path), suffix=path.suffix
+            dir=path.parent, prefix=temporary_prefix(path), suffix=_TEMPORARY_END + path.suffix
         )
     except OSError as exc:
         raise _naming(exc, path) from None
@@ -72,12 +119,28 @@ def write_atomically(path: str | Path, write: Callable[[Path], Any]) -> Path:
             raise _naming(exc, path) from None
         raise
     _fsync_dir(path.parent)
-    return path
+    return given
+
+
+_TEMPORARY_TAG = ".teastar-"
+_TEMPORARY_END = ".tmp"
+#: The names `write_atomically` gives its temporary files, and no others: ``.<name>``,
+#: ``.teastar-``, mkstemp's random part (lower-case letters, digits, ``_``), ``.tmp`` and
+#: ``<name>``'s own suffix, kept last because some writers (matplotlib's, OpenCV's) pick the
+#: format from it; `is_temporary` checks that the suffix is the name's.
+TEMPORARY = re.compile(r"\.(?P<name>.+)\.teastar-[a-z0-9_]{6,}\.tmp(?P<suffix>\.[^.]*)?")
 
 
 def temporary_prefix(path: Path) -> str:
     """How the temporary files `write_atomically` makes beside ``path`` begin."""
-    return f".{path.name}."
+    return f".{path.name}{_TEMPORARY_TAG}"
+
+
+def is_temporary(name: str) -> bool:
+    """Whether ``name`` (a file name) is one `write_atomically` gives a temporary file: it
+    matches `TEMPORARY` and ends with the suffix of the name it stands for."""
+    match = TEMPORARY.fullmatch(name)
+    return match is not None and (match["suffix"] or "") == Path(match["name"]).suffix
 
 
 def _naming(exc: OSError, path: Path) -> OSError:

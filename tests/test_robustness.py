@@ -1,5 +1,6 @@
-"""What a hostile or unlucky user meets (issue 9): damaged folders, killed runs, full disks,
-locked folders, leaking planners. Each test reproduces one finding of that issue."""
+"""What a hostile or unlucky user meets (issues 9 and 20): damaged folders, killed runs, full
+disks, locked folders, leaking planners, a user's files beside ours. Each test reproduces one
+finding of those issues."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from teastar_ompl.bench.planner_sets import load_planner_set
 from teastar_ompl.bench.problems import load_problem
 from teastar_ompl.bench.runner import run_bench
 from teastar_ompl.cli import main
-from teastar_ompl.files import write_atomically, write_text_atomically
+from teastar_ompl.files import is_temporary, write_atomically, write_text_atomically
 
 PLANNERS = '[planners.TEAstar]\ntype = "TEAstar"\n[planners.RRTConnect]\ntype = "RRTConnect"\n'
 
@@ -204,11 +205,31 @@ def test_temporaries_of_a_killed_run_are_removed(tmp_path: Path) -> None:
     problem, planners = write_inputs(tmp_path, cases=1)
     out = tmp_path / "out"
     (out / "logs").mkdir(parents=True)
-    stale = [out / ".benchmark.db.k3j2h.db", out / "logs" / ".c0.log.a8s7d.log"]
+    stale = [
+        out / ".benchmark.db.teastar-k3j2h_9x.tmp.db",
+        out / "logs" / ".c0.log.teastar-a8s7dq2w.tmp.log",
+        out / ".run.json.teastar-0a1b2c3d.tmp.json",
+    ]
     for path in stale:
         path.write_text("half")
     bench(problem, planners, out)
     assert not any(path.exists() for path in stale)
+
+
+def test_only_our_temporary_names_are_taken_for_ours(tmp_path: Path) -> None:
+    ours = tmp_path / ".summary.md.teastar-abc_1234.tmp.md"
+    theirs = [
+        ".summary.md.teastar-abc_1234.tmp.csv",  # not the suffix of the name it stands for
+        ".summary.md.teastar-abc_1234.md",
+        ".summary.md.k3j2h9x1.md",  # the old pattern, a user's look-alike
+        ".a.b.tmp",
+        ".env.local",
+    ]
+    assert is_temporary(ours.name)
+    assert not any(is_temporary(name) for name in theirs)
+    made = []
+    write_atomically(tmp_path / "x.tar.gz", lambda tmp: made.append(tmp.name) or tmp.write_text(""))
+    assert is_temporary(made[0]) and made[0].endswith(".tmp.gz")
 
 
 def test_a_second_run_into_a_folder_in_use_is_refused(tmp_path: Path, capsys) -> None:
@@ -258,3 +279,85 @@ def test_scen_json_is_json(tmp_path: Path, capsys) -> None:
 
     summary = json.loads(out, parse_constant=refuse)
     assert code == 0 and summary["mean_length_ratio"] is None
+
+
+# -- issue 20: never delete what is not ours ----------------------------------------------------
+#: A user's files that look like our temporaries to a loose pattern (``.x.y``), old-style
+#: temporary look-alikes, and names that only almost match ours.
+PLANTED = [
+    ".env.local",
+    ".pre-commit-config.yaml",
+    ".gitlab-ci.yml",
+    ".eslintrc.json",
+    ".bashrc.bak",
+    ".a.b.tmp",
+    ".benchmark.db.k3j2h.db",
+    ".run.json.teastar-abc.tmp",
+    ".summary.md.teastar-abcdefgh.tmp.csv",
+    ".config/app.yml",
+    "notes.txt",
+    "logs/.keep.me",
+    "logs/.case1.log.a8s7d.log",
+    "logs/.case1.log.bak",
+]
+
+
+def _plant(folder: Path) -> dict[Path, bytes]:
+    planted = {}
+    for i, name in enumerate(PLANTED):
+        path = folder / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(os.urandom(64) + f"{i}\n".encode())
+        planted[path] = path.read_bytes()
+    return planted
+
+
+def _survived(planted: dict[Path, bytes]) -> None:
+    lost = [str(p) for p, data in planted.items() if not p.is_file() or p.read_bytes() != data]
+    assert not lost, f"lost or changed: {lost}"
+
+
+@pytest.mark.parametrize("where", ["cwd", "folder"])
+def test_a_run_a_kill_and_a_resume_keep_every_planted_byte(tmp_path: Path, where: str) -> None:
+    """`--out .` in a folder of dotfiles, and an --out folder holding them: a run killed
+    (SIGKILL) mid-way and resumed leaves every planted file as it was; our own stale
+    temporaries go."""
+    work = tmp_path / "work"
+    out = work if where == "cwd" else work / "out"
+    planted = _plant(out)
+    ours = out / ".run.json.teastar-0a1b2c3d.tmp.json"
+    ours.write_text("half")
+    argv = [
+        "bench",
+        "paper-cases",
+        "--planners",
+        "paper",
+        "--runs",
+        "20",
+        "--time",
+        "0.5",
+        "--seed",
+        "3",
+        "--out",
+        "." if where == "cwd" else str(out),
+        "--quiet",
+        "--no-plots",
+    ]
+    code = "from teastar_ompl.cli import run; run()"
+    work.mkdir(exist_ok=True)
+    proc = subprocess.Popen([sys.executable, "-c", code, *argv], cwd=work)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if any(p.name.startswith("case") for p in (out / "logs").glob("*.log")):
+            break
+        time.sleep(0.01)
+    proc.kill()
+    assert proc.wait(timeout=30) == -signal.SIGKILL, "the run ended before the kill"
+    _survived(planted)
+    assert not ours.exists()
+    done = subprocess.run(
+        [sys.executable, "-c", code, *argv], cwd=work, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    assert rows(out / "benchmark.db", "SELECT COUNT(*) FROM experiments") == [(6,)]
+    _survived(planted)

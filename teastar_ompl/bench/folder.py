@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from teastar_ompl.errors import TeastarError
-from teastar_ompl.files import write_text_atomically
+from teastar_ompl.files import is_temporary, write_text_atomically
 
 MANIFEST = "run.json"
 LOGS = "logs"
@@ -123,16 +123,17 @@ def inside(out: Path, relative: Any) -> Path | None:
 
 
 def remove_temporaries(out: Path) -> list[Path]:
-    """Delete what killed runs left half-written: `write_atomically`'s temporary files
-    (``.<name>.<random><suffix>``) beside the database, the manifest and the logs. Call it
-    holding the folder's lock, when no other run can be writing them."""
+    """Delete what killed runs left half-written: `write_atomically`'s temporary files beside
+    the database, the manifest and the logs, and nothing else. Only names matching
+    `teastar_ompl.files.TEMPORARY` exactly (``.<name>.teastar-<random>.tmp<suffix>``, a name
+    only we make) go: the folder may be ``--out .`` holding a user's dotfiles. Call it holding
+    the folder's lock, when no other run can be writing them."""
     removed = []
     for folder in (out, out / LOGS):
         if not folder.is_dir():
             continue
         for path in folder.iterdir():
-            name = path.name
-            if name.startswith(".") and "." in name[1:] and path.is_file():
+            if is_temporary(path.name) and path.is_file() and not path.is_symlink():
                 path.unlink(missing_ok=True)
                 removed.append(path)
     return removed
