@@ -22,7 +22,7 @@ from typing import Any, NoReturn
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps.options import MAP_OPTIONS
 from teastar_ompl.search.settings import ALL_SETTINGS, KERNEL_SETTINGS, KERNELS
-from teastar_ompl.values import add_options, given_options
+from teastar_ompl.values import Setting, add_options, given_options
 
 EXIT_OK, EXIT_NO_PATH, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_PARTIAL = 1  # teastar bench: some experiments failed; the results are there, incomplete
@@ -30,6 +30,15 @@ EXIT_PARTIAL = 1  # teastar bench: some experiments failed; the results are ther
 PLOT_FORMATS = ("png", "jpg", "jpeg", "svg", "pdf", "webp", "tif", "tiff", "eps")
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _POINT_OPTIONS = ("--start", "--goal")
+#: ``teastar scen``'s length bound: the paper's worst TEA* path, 3.89 % over the optimum.
+LENGTH_BOUND = Setting(
+    "length_bound",
+    3.89,
+    "count the paths longer than the file's optimum by more than this many percent",
+    float,
+    low=0.0,
+    flag="--length-bound",
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -107,13 +116,20 @@ def _json(record: dict[str, Any]) -> str:
 
 def _output_file(path: Path | None, option: str) -> Path | None:
     """An output file named on the command line, checked before any work: in a folder that
-    exists (a typo should not make folders), and not a folder itself."""
+    exists (a typo should not make folders), a regular file or a new path (not a folder, FIFO
+    or device; a symlink is written through, see `teastar_ompl.files.output_path`)."""
+    from teastar_ompl.files import output_path
+
     if path is None:
         return None
     if not path.parent.is_dir():
         raise TeastarError(f"{option} {path}: no such folder {path.parent}")
     if path.is_dir():
         raise TeastarError(f"{option} {path}: is a folder")
+    try:
+        output_path(path)
+    except TeastarError as exc:
+        raise TeastarError(f"{option} {exc}") from None
     return path
 
 
@@ -262,7 +278,10 @@ def _cmd_scen(args: argparse.Namespace) -> int:
     check_scenarios(scenarios, grid_map, args.scen)
     warm_up()
     threads = default_threads() if args.threads is None else args.threads
-    summary, runs = run_scenarios(grid_map, scenarios, args.planner, threads=threads, **settings)
+    bound = LENGTH_BOUND.default if args.length_bound is None else args.length_bound
+    summary, runs = run_scenarios(
+        grid_map, scenarios, args.planner, threads=threads, length_bound_pct=bound, **settings
+    )
     summary = {"planner": args.planner, "scen": str(args.scen), "map": str(map_path), **summary}
     if paths_file:
         write_atomically(paths_file, lambda tmp: write_paths(tmp, grid_map, runs))
@@ -279,12 +298,18 @@ def _cmd_scen(args: argparse.Namespace) -> int:
             "mismatches",
             "shorter",
             "longer",
+            "mean_length_ratio",
+            "p99_length_ratio",
+            "worst_length_ratio",
+            "beyond_length_bound",
             "search_time_s",
             "expansions",
             "ns_per_expansion",
         ):
             value = summary[key]
-            print(f"{key:17} {value:.6g}" if isinstance(value, float) else f"{key:17} {value}")
+            if key == "beyond_length_bound":
+                value = f"{value} (longer than the optimum by more than {bound:g} %)"
+            print(f"{key:19} {value:.6g}" if isinstance(value, float) else f"{key:19} {value}")
         if summary["shorter"]:
             print(
                 "(shorter than the optimum: TEA*'s first segment is any-angle, while the "
@@ -434,6 +459,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scen", type=Path, help="Moving AI .scen file")
     p.add_argument("--map", type=Path, help="the .map (default: found beside the .scen)")
     p.add_argument("--paths", type=Path, help="write one JSON line per scenario here")
+    add_options(p, [LENGTH_BOUND])
     p.add_argument(
         "--threads",
         type=int,

@@ -50,13 +50,25 @@ class ScenarioRuns:
         lengths = np.hypot(*(self.batch.switch - starts).T)
         return np.where(self.batch.mode == "astar", 0.0, lengths)
 
-    def summary(self) -> dict[str, Any]:
-        """Counts, the mean length ratio and the kernels' total time and expansions."""
+    def summary(self, length_bound_pct: float | None = None) -> dict[str, Any]:
+        """Counts, the length ratio against the file's optimum (mean, 99th percentile and
+        worst, over the solved scenarios with a nonzero optimum) and the kernels' total time
+        and expansions; with ``length_bound_pct``, also how many paths are longer than the
+        optimum by more than that many percent (``beyond_length_bound``)."""
         found, lengths, optimum = self.batch.found, self.batch.lengths, self.optimal_lengths
         mismatched = found & ~self.optimal
         rated = found & (optimum > 0)
+        ratios = lengths[rated] / optimum[rated]
         time_s = float(self.batch.times_s.sum())
         expansions = int(self.batch.expansions.sum())
+        bound: dict[str, Any] = {}
+        if length_bound_pct is not None:
+            # within the files' print tolerance of the bound counts as on it
+            limit = (1.0 + length_bound_pct / 100.0) * (1.0 + LENGTH_RTOL)
+            bound = {
+                "length_bound_pct": length_bound_pct,
+                "beyond_length_bound": int((ratios > limit).sum()),
+            }
         return {
             "scenarios": len(self.scenarios),
             "solved": int(found.sum()),
@@ -64,9 +76,10 @@ class ScenarioRuns:
             "mismatches": int(mismatched.sum()),
             "shorter": int((mismatched & (lengths < optimum)).sum()),
             "longer": int((mismatched & (lengths > optimum)).sum()),
-            "mean_length_ratio": float(np.mean(lengths[rated] / optimum[rated]))
-            if rated.any()
-            else math.nan,
+            "mean_length_ratio": float(np.mean(ratios)) if ratios.size else math.nan,
+            "p99_length_ratio": float(np.percentile(ratios, 99)) if ratios.size else math.nan,
+            "worst_length_ratio": float(ratios.max()) if ratios.size else math.nan,
+            **bound,
             "search_time_s": time_s,
             "expansions": expansions,
             "ns_per_expansion": time_s / expansions * 1e9 if expansions else math.nan,
@@ -79,10 +92,12 @@ def run_scenarios(
     planner: str,
     *,
     threads: int = 1,
+    length_bound_pct: float | None = None,
     **settings: Any,
 ) -> tuple[dict[str, Any], ScenarioRuns]:
     """Solve every scenario with ``planner`` ("astar", "jps", "teastar") in one compiled call
-    (`teastar_ompl.search.solve_many`); returns the summary and the runs.
+    (`teastar_ompl.search.solve_many`); returns the summary (`ScenarioRuns.summary`, with
+    ``length_bound_pct``) and the runs.
 
     The summary's ``search_time_s`` is the sum of the queries' own times inside the compiled
     loop (no loading; call `teastar_ompl.search.warm_up` first to keep compilation out).
@@ -90,7 +105,7 @@ def run_scenarios(
     queries = np.array([(*s.start, *s.goal) for s in scenarios], dtype=np.int64).reshape(-1, 4)
     batch = solve_many(search_grid(grid_map), queries, planner, threads=threads, **settings)
     runs = ScenarioRuns(tuple(scenarios), planner, dict(settings), batch)
-    return runs.summary(), runs
+    return runs.summary(length_bound_pct), runs
 
 
 def write_paths(path: str | Path, grid_map: GridMap, runs: ScenarioRuns) -> None:

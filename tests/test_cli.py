@@ -218,6 +218,33 @@ def test_scen_teastar_counts_its_departures_from_optimal(capsys) -> None:
     assert s["shorter"] + s["longer"] == s["mismatches"] and s["longer"] > 0
 
 
+def test_scen_reports_how_much_longer_the_paths_are(capsys, tmp_path: Path) -> None:
+    """Mean, p99 and worst length ratio against the file's optimum, and the count beyond a
+    bound (the paper's 3.89 % unless given), in the text and in --json; the worst ratio and
+    the count agree with the paths written."""
+    paths = tmp_path / "paths.jsonl"
+    code, out, _ = run(capsys, "scen", DATA / "arena2.map.scen", "--json", "--paths", paths)
+    s = json.loads(out)
+    ratios = np.array(
+        [r["length"] / r["optimal_length"] for r in map(json.loads, paths.read_text().splitlines())]
+    )
+    assert code == 0 and s["length_bound_pct"] == 3.89
+    assert s["worst_length_ratio"] == pytest.approx(ratios.max(), rel=1e-9) and ratios.max() > 1.3
+    assert s["p99_length_ratio"] == pytest.approx(np.percentile(ratios, 99), rel=1e-9)
+    assert s["mean_length_ratio"] == pytest.approx(ratios.mean(), rel=1e-9)
+    assert s["beyond_length_bound"] == int((ratios > 1.0389 * (1 + 1e-5)).sum()) > 0
+    code, out, _ = run(capsys, "scen", DATA / "arena2.map.scen", "--length-bound", "50")
+    lines = dict(line.split(None, 1) for line in out.splitlines() if not line.startswith("("))
+    assert code == 0
+    assert float(lines["worst_length_ratio"]) == pytest.approx(ratios.max(), rel=1e-5)
+    assert float(lines["p99_length_ratio"]) == pytest.approx(np.percentile(ratios, 99), rel=1e-5)
+    beyond = int((ratios > 1.5 * (1 + 1e-5)).sum())
+    assert lines["beyond_length_bound"] == (f"{beyond} (longer than the optimum by more than 50 %)")
+    assert "--length-bound must be a number >= 0" in bad_input(
+        capsys, "scen", DATA / "arena2.map.scen", "--length-bound", "-1"
+    )
+
+
 def test_scen_bad_input_keeps_existing_output(capsys, tmp_path: Path) -> None:
     keep = tmp_path / "paths.jsonl"
     keep.write_text("precious\n")
