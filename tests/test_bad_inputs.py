@@ -8,6 +8,7 @@ inputs and nothing else (no output, no temporary file).
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 from collections.abc import Callable
@@ -75,6 +76,13 @@ def bench(
         "--quiet",
         *more,
     ]
+
+
+def fifo(folder: Path, name: str) -> Path:
+    path = folder / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    os.mkfifo(path)
+    return path
 
 
 def nested_geojson(folder: Path) -> Path:
@@ -210,6 +218,41 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     "paths into a missing folder": (
         lambda f: ["scen", str(SCEN), "--paths", str(f / "no" / "p.jsonl")],
         "no such folder",
+    ),
+    "paths to a FIFO": (
+        lambda f: ["scen", str(SCEN), "--paths", str(fifo(f, "p.jsonl"))],
+        "p.jsonl: is a FIFO; outputs are written only to regular files or new paths",
+    ),
+    "paths to a folder": (
+        lambda f: ["scen", str(SCEN), "--paths", str(f)],
+        "is a folder",
+    ),
+    "paths through a symlink loop": (
+        lambda f: (
+            (f / "a.jsonl").symlink_to(f / "b.jsonl"),
+            (f / "b.jsonl").symlink_to(f / "a.jsonl"),
+            ["scen", str(SCEN), "--paths", str(f / "a.jsonl")],
+        )[-1],
+        "a.jsonl: cannot follow the symlink (a loop)",
+    ),
+    "plot to a FIFO": (
+        lambda f: plan(image(f), "--plot", str(fifo(f, "p.png"))),
+        "p.png: is a FIFO",
+    ),
+    "plot through a symlink to a FIFO": (
+        lambda f: (
+            (f / "link.png").symlink_to(fifo(f, "sub/p.png")),
+            plan(image(f), "--plot", str(f / "link.png")),
+        )[-1],
+        "sub/p.png: is a FIFO",
+    ),
+    "bench summary name taken by a FIFO": (
+        lambda f: (fifo(f, "out/summary.md"), bench(f))[-1],
+        "out/summary.md: is a FIFO",
+    ),
+    "bench database name taken by a folder": (
+        lambda f: ((f / "out" / "benchmark.db").mkdir(parents=True), bench(f))[-1],
+        "out/benchmark.db: is a folder",
     ),
     # -- scenario files
     "scen missing": (lambda f: ["scen", str(f / "none.scen")], "no such file"),
@@ -366,6 +409,12 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     "arena on a folder without a database": (lambda f: ["arena", str(f)], "no benchmark.db"),
     "arena port 0": (lambda f: ["arena", str(f), "--port", "0"], "no benchmark.db"),
 }
+
+if Path("/dev/full").exists():  # as root, renaming a file over it made it a file
+    CLI_CASES["paths to /dev/full"] = (
+        lambda f: ["scen", str(SCEN), "--paths", "/dev/full"],
+        "--paths /dev/full: is a character device",
+    )
 
 
 def inputs_of(folder: Path) -> set[Path]:

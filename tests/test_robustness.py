@@ -361,3 +361,27 @@ def test_a_run_a_kill_and_a_resume_keep_every_planted_byte(tmp_path: Path, where
     assert done.returncode == 0, done.stderr
     assert rows(out / "benchmark.db", "SELECT COUNT(*) FROM experiments") == [(6,)]
     _survived(planted)
+
+
+def test_a_symlink_output_is_written_through(tmp_path: Path, capsys) -> None:
+    """A symlink named as an output stays a symlink; the file it points to is written (aside,
+    beside the target, then renamed), in another folder as well."""
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    target = elsewhere / "paths.jsonl"
+    target.write_text("old\n")
+    link = tmp_path / "link.jsonl"
+    link.symlink_to(target)
+    scen = tmp_path / "one.scen"
+    scen.write_text("version 1\n0\tarena2.map\t281\t209\t11\t107\t12\t107\t1\n")
+    assert main(["scen", str(scen), "--map", str(DATA / "arena2.map"), "--paths", str(link)]) == 0
+    capsys.readouterr()
+    assert link.is_symlink() and link.resolve() == target
+    assert json.loads(target.read_text().splitlines()[0])
+    dangling = tmp_path / "new.png"
+    dangling.symlink_to(elsewhere / "picture.png")
+    plot = tmp_path / "plot.png"
+    plot.symlink_to(dangling)  # a chain of links ending in a new file
+    assert write_text_atomically(plot, "x") == plot
+    assert plot.is_symlink() and (elsewhere / "picture.png").read_text() == "x"
+    assert sorted(p.name for p in elsewhere.iterdir()) == ["paths.jsonl", "picture.png"]

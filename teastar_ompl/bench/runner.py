@@ -27,7 +27,7 @@ from teastar_ompl.bench.problems import Problem
 from teastar_ompl.bench.progress import Progress
 from teastar_ompl.bench.run_settings import WORKERS, BenchSettings, config, resolve_settings
 from teastar_ompl.errors import TeastarError
-from teastar_ompl.files import write_text_atomically
+from teastar_ompl.files import output_path, write_text_atomically
 
 
 def _now() -> str:
@@ -76,8 +76,9 @@ def run_bench(
 
     ``runs``, ``time_limit``, ``seed`` and ``space`` (``"rv2"`` or ``"se2"``) default to the
     folder's earlier run, else to the problem's values, a random seed and the plane.
-    Raises TeastarError for bad settings, a folder
-    holding another run, or one another run is writing into, before any experiment starts.
+    Raises TeastarError for bad settings, a folder holding another run, or one another run
+    is writing into, or an output name taken by a folder, FIFO or device, before any
+    experiment starts.
     An interrupted run (Ctrl-C, SIGTERM) keeps what finished; a rerun resumes.
     """
     t0 = time.perf_counter()
@@ -86,6 +87,8 @@ def run_bench(
         raise TeastarError("choose --workers or --scheduler, not both")
     _check_cases(problem)
     out = Path(out)
+    for name in (folder.MANIFEST, DB_NAME, "summary.csv", "summary.md"):
+        output_path(out / name)  # a FIFO or a folder in the way: refused before any work
     planners = len(planner_set.planners)
     with folder.locked(out):
         folder.remove_temporaries(out)  # left by a killed run
