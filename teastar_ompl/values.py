@@ -144,6 +144,25 @@ def text(value: Any, what: str, error: ErrorKind = SettingError, max_length: int
     return value
 
 
+#: The longest name (of a problem, a case): its files' names (``<case>.paths.json``) stay far
+#: below the 255 bytes file systems allow.
+MAX_NAME = 100
+
+
+def safe_name(value: Any, what: str, error: ErrorKind = SettingError) -> str:
+    """A name that becomes a file or folder name (a problem's, a case's): a label, never a
+    path. One line, at most `MAX_NAME` characters, no path separators, no leading dot (a
+    hidden file), not empty."""
+    value = text(value, what, error, max_length=MAX_NAME)
+    if not value:
+        raise error(_say(what, "must not be empty", value))
+    if "/" in value or "\\" in value:
+        raise error(_say(what, "must be a name, not a path (no / or \\)", value))
+    if value.startswith("."):
+        raise error(_say(what, "must not start with a dot", value))
+    return value
+
+
 # -- declared settings ---------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Setting:

@@ -306,6 +306,50 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
         lambda f: bench(f, GOOD_PROBLEM.replace("[cases.a]", '[cases."a b"]')),
         "no spaces",
     ),
+    "problem name a path": (
+        lambda f: bench(f, 'name = "/some/dir"\n' + GOOD_PROBLEM),
+        "p.toml: name must be a name, not a path (no / or \\), got '/some/dir'",
+    ),
+    "problem name escaping the folder": (
+        lambda f: bench(f, 'name = "../../../escaped"\n' + GOOD_PROBLEM),
+        "p.toml: name must be a name, not a path (no / or \\), got '../../../escaped'",
+    ),
+    "problem name a backslash path": (
+        lambda f: bench(f, 'name = "a\\\\b"\n' + GOOD_PROBLEM),
+        "p.toml: name must be a name, not a path",
+    ),
+    "problem name ..": (
+        lambda f: bench(f, 'name = ".."\n' + GOOD_PROBLEM),
+        "p.toml: name must not start with a dot, got '..'",
+    ),
+    "problem name empty": (
+        lambda f: bench(f, 'name = ""\n' + GOOD_PROBLEM),
+        "p.toml: name must not be empty, got ''",
+    ),
+    "problem name of 101 characters": (
+        lambda f: bench(f, f'name = "{"n" * 101}"\n' + GOOD_PROBLEM),
+        "p.toml: name must be at most 100 characters, got 'nnnnnnnnnnnnnnnnnnnn...'",
+    ),
+    "problem name with a control character": (
+        lambda f: bench(f, 'name = "a\\u0007b"\n' + GOOD_PROBLEM),
+        "p.toml: name must be one line without control characters, got 'a\\x07b'",
+    ),
+    "problem name a number": (
+        lambda f: bench(f, "name = 7\n" + GOOD_PROBLEM),
+        "p.toml: name must be a string, got 7",
+    ),
+    "problem case name a dotfile": (
+        lambda f: bench(f, GOOD_PROBLEM.replace("[cases.a]", '[cases.".hidden"]')),
+        "p.toml: case name must not start with a dot, got '.hidden'",
+    ),
+    "problem case name a path": (
+        lambda f: bench(f, GOOD_PROBLEM.replace("[cases.a]", '[cases."x/../y"]')),
+        "p.toml: case name must be a name, not a path (no / or \\), got 'x/../y'",
+    ),
+    "problem case name of 300 characters": (
+        lambda f: bench(f, GOOD_PROBLEM.replace("[cases.a]", f"[cases.{'c' * 300}]")),
+        "p.toml: case name must be at most 100 characters, got 'cccccccccccccccccccc...'",
+    ),
     "problem extra with a control character": (
         lambda f: bench(f, GOOD_PROBLEM + 'note = "a\\rb"\n'),
         "one line",

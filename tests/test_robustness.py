@@ -385,3 +385,35 @@ def test_a_symlink_output_is_written_through(tmp_path: Path, capsys) -> None:
     assert write_text_atomically(plot, "x") == plot
     assert plot.is_symlink() and (elsewhere / "picture.png").read_text() == "x"
     assert sorted(p.name for p in elsewhere.iterdir()) == ["paths.jsonl", "picture.png"]
+
+
+def test_without_out_results_stay_under_the_working_folder(
+    tmp_path: Path, capsys, monkeypatch
+) -> None:
+    """A problem's name is a label: never a path out of results/bench/."""
+    problem, planners = write_inputs(tmp_path, cases=1, runs=1, time_limit=0.2)
+    body = problem.read_text()
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    for bad in ("../../../escaped", "/some/dir", ".."):
+        problem.write_text(f'name = "{bad}"\n' + body)
+        assert main(["bench", str(problem), "--planners", str(planners), "--no-plots"]) == 2
+        _, err = capsys.readouterr()
+        assert err.count("\n") == 1 and f"got '{bad}'" in err
+    assert list(work.iterdir()) == [] and sorted(p.name for p in tmp_path.iterdir()) == [
+        "p.toml",
+        "s.toml",
+        "work",
+    ]
+    problem.write_text('name = "mine"\n' + body)
+    argv = ["bench", str(problem), "--planners", str(planners), "--no-plots", "--quiet"]
+    assert main(argv) == 0
+    assert (work / "results" / "bench" / "mine" / "benchmark.db").is_file()
+
+
+def test_a_scen_file_name_becomes_a_safe_label(tmp_path: Path) -> None:
+    scen = tmp_path / "..weird name.map.scen"
+    scen.write_text((DATA / "arena2.map.scen").read_text())
+    (tmp_path / "arena2.map").write_text((DATA / "arena2.map").read_text())
+    assert load_problem(scen, sample=2, check=False).name == "weird_name"

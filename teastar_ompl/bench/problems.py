@@ -2,7 +2,8 @@
 
 A problem is a TOML file (``maps/*.toml``)::
 
-    name = "paper"                 # optional; default: the file's stem
+    name = "paper"                 # optional; default: the file's stem. A label, not a path:
+                                   # at most 100 characters, no / or \\, no leading dot
     map = "paper-arena.yaml"       # relative to the TOML file, else a bundled map's name
     runs = 10                      # default runs per planner and case
     time_limit = 5.0               # default seconds per run
@@ -19,6 +20,7 @@ the buckets), the map being found beside it.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -34,7 +36,7 @@ from teastar_ompl.maps.scenarios import (
     sample_scenarios,
 )
 from teastar_ompl.planning import query_cell
-from teastar_ompl.values import point, positive, text
+from teastar_ompl.values import MAX_NAME, point, positive, safe_name, text
 
 #: Defaults of a problem file's ``runs`` and ``time_limit`` (`run_settings` checks them).
 DEFAULT_RUNS = 10
@@ -109,7 +111,8 @@ def _toml_problem(path: Path) -> Problem:
         where = f"{path}: case {name!r}"
         if not isinstance(spec, dict) or "start" not in spec or "goal" not in spec:
             raise BenchFileError(f"{where} needs start = [x, y] and goal = [x, y]")
-        text(name, f"{path}: case name", BenchFileError)
+        # a case's name names its log and paths files: a label, never a path or a dotfile
+        safe_name(name, f"{path}: case name", BenchFileError)
         extra = {k: v for k, v in spec.items() if k not in ("start", "goal")}
         for key, value in extra.items():  # kept in OMPL's line-based log
             text(key, f"{where}: key", BenchFileError)
@@ -120,7 +123,7 @@ def _toml_problem(path: Path) -> Problem:
         cases.append(Case(name, start, goal, extra))
     where = f"{path}:"
     return Problem(
-        name=text(str(doc.get("name", path.stem)), f"{where} name", BenchFileError),
+        name=safe_name(doc.get("name", path.stem), f"{where} name", BenchFileError),
         source=path,
         map_path=map_path,
         map_options=dict(options),
@@ -154,8 +157,15 @@ def _scen_problem(path: Path, sample: int | None) -> Problem:
                 {"optimal_length": s.optimal_length, "bucket": s.bucket},
             )
         )
-    name = path.name.removesuffix(".scen").removesuffix(".map")
-    return Problem(name, path, map_path, {}, tuple(cases))
+    return Problem(_file_label(path), path, map_path, {}, tuple(cases))
+
+
+def _file_label(path: Path) -> str:
+    """A problem name from a .scen file's name (``arena2.map.scen`` -> ``arena2``), made a
+    `safe_name`: characters but ``A-Za-z0-9._-`` as ``_``, no leading dot, cut short."""
+    stem = path.name.removesuffix(".scen").removesuffix(".map")
+    label = re.sub(r"[^A-Za-z0-9._-]", "_", stem).lstrip(".")[:MAX_NAME]
+    return label or "scen"
 
 
 def load_problem(path: str | Path, sample: int | None = None, check: bool = True) -> Problem:
