@@ -336,7 +336,6 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     from teastar_ompl.bench.planner_sets import load_planner_set
     from teastar_ompl.bench.problems import load_problem
     from teastar_ompl.bench.runner import run_bench
-    from teastar_ompl.bench.summary import DEFAULT_BASELINE
     from teastar_ompl.bundled import resolve
 
     problem_path = resolve(args.problem, "maps")
@@ -344,8 +343,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         raise TeastarError(f"{problem_path}: --sample applies to a Moving AI .scen problem")
     problem = load_problem(problem_path, sample=args.sample)
     planner_set = load_planner_set(resolve(args.planners, "planners"))
-    baseline = args.baseline or DEFAULT_BASELINE
-    if args.baseline and baseline not in planner_set.labels:
+    baseline = args.baseline
+    if baseline is not None and baseline not in planner_set.labels:
         raise TeastarError(
             f"{planner_set.source}: no planner labelled {baseline!r} for --baseline; "
             f"labels are {', '.join(planner_set.labels)}"
@@ -373,7 +372,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _report(
-    args: argparse.Namespace, problem: Any, planner_set: Any, outcome: Any, baseline: str
+    args: argparse.Namespace, problem: Any, planner_set: Any, outcome: Any, baseline: str | None
 ) -> None:
     """summary.csv, summary.md and plots/ from the merged database; a few lines on stdout."""
     from teastar_ompl.bench.summary import write_summary
@@ -496,7 +495,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask distributed scheduler")
     p.add_argument(
-        "--baseline", help="planner label the summary compares against (default: GridAstar)"
+        "--baseline",
+        help="planner label the summary compares against (default: GridAstar, else the set's "
+        "first grid planner)",
     )
     p.add_argument("--no-plots", action="store_true", help="skip plots/ (summary only)")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")

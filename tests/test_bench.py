@@ -17,7 +17,7 @@ import pytest
 from conftest import DATA, ROOT, rows
 
 from teastar_ompl.bench.backends import execute
-from teastar_ompl.bench.database import read_runs
+from teastar_ompl.bench.database import grid_planners, read_runs
 from teastar_ompl.bench.experiment import ExperimentFailure, ExperimentTask, experiment_seed
 from teastar_ompl.bench.folder import read_manifest
 from teastar_ompl.bench.planner_sets import PlannerSpec, load_planner_set
@@ -25,7 +25,7 @@ from teastar_ompl.bench.problems import load_problem
 from teastar_ompl.bench.progress import Progress
 from teastar_ompl.bench.run_settings import resolve_settings
 from teastar_ompl.bench.runner import run_bench
-from teastar_ompl.bench.summary import COLUMNS, quartiles, write_summary
+from teastar_ompl.bench.summary import COLUMNS, choose_baseline, quartiles, write_summary
 from teastar_ompl.cli import main
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.planners import TEAstar, registry
@@ -180,6 +180,34 @@ def test_summary_against_the_baseline(serial: Path) -> None:
             assert float(r["length_change_pct"]) == pytest.approx(0.0, abs=1e-9)
     md = (serial / "summary.md").read_text()
     assert "% solve time vs GridAstar" in md and md.count("| corner |") == len(LABELS)
+
+
+def test_without_gridastar_the_summary_compares_against_the_first_grid_planner(
+    files: tuple, tmp_path: Path
+) -> None:
+    """RRTConnect comes first, GridJPS is the set's first grid planner: the changes are
+    against GridJPS, and summary.md says so and names --baseline."""
+    planners = load_planner_set(
+        write_planners(
+            tmp_path,
+            '[planners.RRTConnect]\ntype = "RRTConnect"\n[planners.jps]\ntype = "GridJPS"\n'
+            '[planners.TEAstar]\ntype = "TEAstar"\n',
+        )
+    )
+    problem = load_problem(write_problem(tmp_path, {"across": CASES["across"]}))
+    outcome = run_bench(problem, planners, tmp_path / "out", runs=1, progress=False)
+    assert grid_planners(outcome.db) == ["jps", "TEAstar"]
+    _, md, table = write_summary(outcome.db, tmp_path / "summary")
+    jps = next(r for r in table if r["planner"] == "jps")
+    assert jps["length_change_pct"] == 0.0 and jps["solve_time_change_pct"] == 0.0
+    assert all(r["length_change_pct"] is not None for r in table)
+    text = md.read_text()
+    assert "GridAstar is not among the planners: the changes are against jps, the set's " in text
+    assert "--baseline" in text and "% length vs jps" in text
+    _, md, table = write_summary(outcome.db, tmp_path / "named", baseline="GridAstar")
+    assert all(r["length_change_pct"] is None for r in table)
+    assert "The baseline GridAstar is not among the planners: no changes given" in md.read_text()
+    assert choose_baseline(["RRT", "PRM"], [], None)[0] is None
 
 
 def test_plots_are_pictures(serial: Path) -> None:

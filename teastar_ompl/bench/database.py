@@ -101,10 +101,25 @@ def read_runs(db: Path) -> list[RunRow]:
     ]
 
 
+def grid_planners(db: Path) -> list[str]:
+    """The labels of the grid planners (ours: runs with ``grid cells``, see
+    `teastar_ompl.planners.benchmark_extras`), in the order they were added."""
+    with _connect(db) as conn:
+        columns = {r[1] for r in conn.execute("PRAGMA table_info(runs)")}
+        if "grid_cells" not in columns:
+            return []
+        names = conn.execute(
+            "SELECT plannerConfigs.name FROM plannerConfigs WHERE id IN "
+            "(SELECT plannerid FROM runs WHERE grid_cells IS NOT NULL) ORDER BY id"
+        ).fetchall()
+    return list(dict.fromkeys(planner_label(name) for (name,) in names))
+
+
 __all__ = [
     "DB_NAME",
     "RunRow",
     "build_database",
+    "grid_planners",
     "planner_label",
     "read_runs",
 ]

@@ -8,7 +8,9 @@ planner. The summary ranks by solve time and shows both. A run that fails counts
 time it took (usually the limit), as Planner Arena counts it; length is over the runs that
 found an exact solution, in the problem's length unit. The changes are of medians, in percent
 of the baseline's: ``solve_time_change_pct`` -94.6 means 94.6 % less time than the baseline,
-and ``length_change_pct`` +3.9 a path 3.9 % longer.
+and ``length_change_pct`` +3.9 a path 3.9 % longer. The baseline is GridAstar unless one is
+named; without GridAstar among the planners, it is the set's first grid planner, and the
+summary says so.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from teastar_ompl.bench.database import RunRow, read_runs
+from teastar_ompl.bench.database import RunRow, grid_planners, read_runs
 from teastar_ompl.bench.tables import markdown_table
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.files import write_text_atomically
@@ -175,29 +177,59 @@ def _markdown(
     return "\n".join([*lines, *markdown_table(head, cells)]) + "\n"
 
 
+def choose_baseline(
+    planners: Sequence[str], grid: Sequence[str], baseline: str | None
+) -> tuple[str | None, str]:
+    """The planner the changes are against, and the note saying so when it is not the one
+    asked for: ``baseline`` if named, else GridAstar, else the first of ``grid`` (the grid
+    planners, in set order) among ``planners``; None when there is none."""
+    if baseline is not None and baseline in planners:
+        return baseline, ""
+    hint = "(teastar bench --baseline LABEL names another)"
+    if baseline is None and DEFAULT_BASELINE in planners:
+        return DEFAULT_BASELINE, ""
+    missing = baseline if baseline is not None else DEFAULT_BASELINE
+    chosen = next((label for label in grid if label in planners), None)
+    if baseline is not None or chosen is None:
+        return None, f"The baseline {missing} is not among the planners: no changes given {hint}."
+    return chosen, (
+        f"{DEFAULT_BASELINE} is not among the planners: the changes are against {chosen}, "
+        f"the set's first grid planner {hint}."
+    )
+
+
 def write_summary(
     db: Path,
     out: Path,
     *,
-    baseline: str = DEFAULT_BASELINE,
+    baseline: str | None = None,
     length_scale: float = 1.0,
     length_unit: str = "",
     title: str = "Benchmark summary",
 ) -> tuple[Path, Path, list[dict[str, Any]]]:
     """Write ``out/summary.csv`` and ``out/summary.md`` from the database ``db``; returns both
-    paths and the rows."""
+    paths and the rows. The changes are against ``baseline``, or without one as
+    `choose_baseline` picks it."""
     runs = read_runs(db)
     if not runs:
         raise TeastarError(f"{db}: the database holds no runs")
-    rows = summarize(runs, baseline, length_scale)
-    notes = []
-    if not any(row["planner"] == baseline for row in rows):
-        notes = [f"The baseline {baseline} is not among the planners: no changes given.", ""]
+    planners = list(dict.fromkeys(run.planner for run in runs))
+    chosen, note = choose_baseline(planners, grid_planners(db), baseline)
+    rows = summarize(runs, chosen or "", length_scale)
+    notes = [note, ""] if note else []
     text_csv = _csv(rows)
-    text_md = _markdown(rows, baseline, title, length_unit, notes)
+    shown = chosen or baseline or DEFAULT_BASELINE
+    text_md = _markdown(rows, shown, title, length_unit, notes)
     csv_path = write_text_atomically(out / "summary.csv", text_csv)
     md_path = write_text_atomically(out / "summary.md", text_md)
     return csv_path, md_path, rows
 
 
-__all__ = ["COLUMNS", "DEFAULT_BASELINE", "quartiles", "summarize", "write_summary"]
+__all__ = [
+    "COLUMNS",
+    "DEFAULT_BASELINE",
+    "choose_baseline",
+    "quartiles",
+    "summarize",
+    "write_summary",
+]
