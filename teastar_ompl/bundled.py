@@ -20,6 +20,12 @@ def bundled_dir(kind: str) -> Path:
     return installed if installed.is_dir() else here.parent / kind
 
 
+def bundled_names(kind: str, suffix: str = ".toml") -> list[str]:
+    """The names of the bundled files of ``kind`` with ``suffix``, sorted: the problems
+    (``maps``) or the planner sets (``planners``)."""
+    return sorted(p.name.removesuffix(suffix) for p in bundled_dir(kind).glob(f"*{suffix}"))
+
+
 def resolve(name: str | Path, kind: str, suffix: str = ".toml") -> Path:
     """``name`` as given when it is a file or has a folder part; otherwise the bundled file of
     that name (with or without ``suffix``); otherwise ``name`` unchanged, for the caller to

@@ -114,6 +114,18 @@ def _json(record: dict[str, Any]) -> str:
     return json.dumps(clean(record), allow_nan=False)
 
 
+def _bundled_file(name: str, kind: str, what: str) -> Path:
+    """``name`` as a file, or the bundled one of that name (`teastar_ompl.bundled.resolve`);
+    TeastarError naming the bundled ones when it is neither."""
+    from teastar_ompl.bundled import bundled_names, resolve
+
+    path = resolve(name, kind)
+    if not path.exists():
+        names = ", ".join(bundled_names(kind))
+        raise TeastarError(f"{name}: no such file, nor a bundled {what} (bundled: {names})")
+    return path
+
+
 def _output_file(path: Path | None, option: str) -> Path | None:
     """An output file named on the command line, checked before any work: in a folder that
     exists (a typo should not make folders), a regular file or a new path (not a folder, FIFO
@@ -156,6 +168,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     loading_s = time.perf_counter() - t0
     plot = _plot_target(args.plot)
     settings = _kernel_settings(args)
+    if str(args.map).lower().endswith(".scen"):
+        raise TeastarError(
+            f"{args.map}: a Moving AI scenario file, not a map; "
+            f"teastar scen {args.map} solves its scenarios"
+        )
     grid_map = GridMap.load(args.map, **given_options(args, MAP_OPTIONS))
     start, goal = args.start, args.goal
     if args.cell:  # (col, row) as Moving AI scenario files give them
@@ -263,6 +280,7 @@ def _repeats(count: int) -> str:
 
 # -- teastar scen ---------------------------------------------------------------------------------
 def _cmd_scen(args: argparse.Namespace) -> int:
+    from teastar_ompl.errors import ScenarioError
     from teastar_ompl.files import write_atomically
     from teastar_ompl.maps import GridMap
     from teastar_ompl.maps.scenarios import check_scenarios, find_scenario_map, read_scenarios
@@ -273,7 +291,13 @@ def _cmd_scen(args: argparse.Namespace) -> int:
     settings = _kernel_settings(args)
     paths_file = _output_file(args.paths, "--paths")
     scenarios = read_scenarios(args.scen)
-    map_path = Path(args.map) if args.map else find_scenario_map(args.scen, scenarios)
+    if args.map:
+        map_path = Path(args.map)
+    else:
+        try:
+            map_path = find_scenario_map(args.scen, scenarios)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{exc}; name the map with --map FILE.map") from None
     grid_map = GridMap.load(map_path)
     check_scenarios(scenarios, grid_map, args.scen)
     warm_up()
@@ -322,10 +346,10 @@ def _cmd_scen(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from teastar_ompl.bench.reproduce import reproduce
     from teastar_ompl.bench.run_settings import RUNS
-    from teastar_ompl.bundled import resolve
 
     runs = RUNS.parse(args.runs, "--runs")
-    markdown, out = reproduce(resolve(args.problem, "maps"), args.out, runs=runs)
+    problem = _bundled_file(args.problem, "maps", "problem")
+    markdown, out = reproduce(problem, args.out, runs=runs)
     print(markdown)
     print(f"wrote {out / 'table2.csv'}, {out / 'table2.md'} and {out / 'figures'}/")
     return EXIT_OK
@@ -336,13 +360,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     from teastar_ompl.bench.planner_sets import load_planner_set
     from teastar_ompl.bench.problems import load_problem
     from teastar_ompl.bench.runner import run_bench
-    from teastar_ompl.bundled import resolve
 
-    problem_path = resolve(args.problem, "maps")
+    problem_path = _bundled_file(args.problem, "maps", "problem")
     if args.sample is not None and problem_path.suffix.lower() != ".scen":
         raise TeastarError(f"{problem_path}: --sample applies to a Moving AI .scen problem")
+    planners_path = _bundled_file(args.planners, "planners", "planner set")
     problem = load_problem(problem_path, sample=args.sample)
-    planner_set = load_planner_set(resolve(args.planners, "planners"))
+    planner_set = load_planner_set(planners_path)
     baseline = args.baseline
     if baseline is not None and baseline not in planner_set.labels:
         raise TeastarError(
@@ -433,6 +457,9 @@ def _add_kernel_options(p: argparse.ArgumentParser) -> None:
 def build_parser() -> argparse.ArgumentParser:
     """The ``teastar`` argument parser."""
     from teastar_ompl.bench.run_settings import BENCH_OPTIONS
+    from teastar_ompl.bundled import bundled_names
+
+    problems, planner_sets = (", ".join(bundled_names(kind)) for kind in ("maps", "planners"))
 
     parser = _Parser(prog="teastar", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -485,9 +512,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_cmd_reproduce)
 
     p = sub.add_parser("bench", help="OMPL benchmark: every planner of a set on every case")
-    p.add_argument("problem", help="problem .toml, a Moving AI .scen, or a bundled problem's name")
     p.add_argument(
-        "--planners", required=True, help="planner-set .toml or a bundled set's name (paper, all)"
+        "problem",
+        help=f"problem .toml, a Moving AI .scen, or a bundled problem's name ({problems})",
+    )
+    p.add_argument(
+        "--planners",
+        required=True,
+        help=f"planner-set .toml or a bundled set's name ({planner_sets})",
     )
     add_options(p, BENCH_OPTIONS)
     p.add_argument(

@@ -281,7 +281,9 @@ def test_resume_skips_finished_experiments(files: tuple, serial: Path, tmp_path)
 
 def test_resume_refuses_other_settings(files: tuple, serial: Path) -> None:
     problem, planners = load_problem(files[0]), load_planner_set(files[1])
-    with pytest.raises(TeastarError, match=r"run\.json: .* another runs, seed"):
+    with pytest.raises(
+        TeastarError, match=r"run\.json: .* run with other settings \(runs, seed\); rerun"
+    ):
         run_bench(problem, planners, serial, runs=3, seed=5, progress=False)
 
 

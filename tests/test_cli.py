@@ -258,6 +258,34 @@ def test_scen_bad_input_keeps_existing_output(capsys, tmp_path: Path) -> None:
     assert keep.read_text() == "precious\n"
 
 
+def test_errors_point_the_way(capsys, tmp_path: Path) -> None:
+    """A missing problem or planner set lists the bundled ones; a .scen given to plan points
+    to scen; a .scen whose map is not beside it points to --map."""
+    err = bad_input(capsys, "bench", "pape", "--planners", "paper", "--out", tmp_path / "o")
+    assert "pape: no such file, nor a bundled problem (bundled: paper-cases)" in err
+    err = bad_input(capsys, "bench", "paper-cases", "--planners", "pape", "--out", tmp_path / "o")
+    assert "pape: no such file, nor a bundled planner set (bundled: all, paper, sampling)" in err
+    err = bad_input(capsys, "bench", "x/p.toml", "--planners", "paper", "--out", tmp_path / "o")
+    assert "x/p.toml: no such file" in err and "(bundled: paper-cases)" in err
+    err = bad_input(capsys, "reproduce", "--problem", "nope", "--out", tmp_path / "o")
+    assert "(bundled: paper-cases)" in err
+    assert not (tmp_path / "o").exists()
+    scen = DATA / "arena2.map.scen"
+    err = bad_input(capsys, "plan", scen, "--start", "1,1", "--goal", "2,2")
+    assert f"a Moving AI scenario file, not a map; teastar scen {scen} solves" in err
+    lone = tmp_path / "lone.scen"
+    lone.write_text(scen.read_text())
+    err = bad_input(capsys, "scen", lone)
+    assert "'arena2.map' not found beside it" in err and "with --map FILE.map" in err
+    help_text = subprocess.run(
+        [sys.executable, "-m", "teastar_ompl.cli", "bench", "--help"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    ).stdout
+    assert "(all, paper, sampling)" in " ".join(help_text.split())
+
+
 def test_the_installed_command_runs_as_a_module(tmp_path: Path) -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "teastar_ompl.cli", "scen", str(tmp_path / "x.scen")],

@@ -44,3 +44,21 @@ def test_every_python_snippet_runs_from_an_empty_folder(tmp_path: Path) -> None:
     python_length, ompl_length = printed[0][0], printed[1][-1]
     assert python_length == ompl_length
     assert list(tmp_path.iterdir()) == []  # nothing written where the user stood
+
+
+#: Paths of one machine that docs must not name (a clone's own paths are relative).
+MACHINE_PATHS = ("/root/", "/home/", "/work/", ".venv/lib")
+
+
+def test_docs_name_no_machine_paths() -> None:
+    skip = {"results", "build", "dist", "node_modules"}
+    found = []
+    for pattern in ("*.md", "*.toml"):
+        for path in ROOT.rglob(pattern):
+            parts = path.relative_to(ROOT).parts
+            if any(part.startswith(".") or part in skip for part in parts[:-1]):
+                continue
+            for number, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
+                if any(bad in line for bad in MACHINE_PATHS):
+                    found.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
+    assert not found, "\n".join(found)

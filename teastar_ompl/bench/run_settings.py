@@ -112,8 +112,8 @@ def resolve_settings(
         changed = [key for key in now if key in before and before[key] != now[key]]
         if changed:
             raise TeastarError(
-                f"{Path(out) / MANIFEST}: this folder holds a run with another "
-                f"{', '.join(changed)}; rerun with the same ones or choose another --out"
+                f"{Path(out) / MANIFEST}: this folder holds a run with other settings "
+                f"({', '.join(changed)}); rerun with the same ones or choose another --out"
             )
     return settings, manifest
 
