@@ -153,11 +153,17 @@ def write_text_atomically(path: str | Path, text: str) -> Path:
     return write_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
-def read_input(path: Path, error: type[TeastarError], text: bool = True) -> Any:
+def read_input(
+    path: Path, error: type[TeastarError], text: bool = True, limit: int | None = None
+) -> Any:
     """An input file's text (UTF-8), or its bytes; ``error`` ("<path>: ...", one line) for a
-    missing or unreadable file, a folder, or text that is not UTF-8."""
+    missing or unreadable file, a folder, text that is not UTF-8, or more than ``limit``
+    bytes (when given; no more than that is read)."""
     try:
-        data = Path(path).read_bytes()
+        with open(path, "rb") as f:
+            data = f.read() if limit is None else f.read(limit + 1)
+        if limit is not None and len(data) > limit:
+            raise error(f"{path}: larger than {limit:,} bytes, more than a file of its kind holds")
         return data.decode("utf-8") if text else data
     except FileNotFoundError:
         raise error(f"{path}: no such file") from None

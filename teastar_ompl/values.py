@@ -16,6 +16,7 @@ import argparse
 import math
 import numbers
 import re
+import reprlib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -27,8 +28,26 @@ ErrorKind = type[TeastarError]
 REASON_ONLY = ""
 
 
+#: The most characters of a value an error message echoes.
+SHOWN = 48
+# Bounded in depth and width, so that showing a value costs little whatever its size (a YAML
+# alias bomb's nested lists, a megabyte string).
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxdict, _REPR.maxset = 2, 4, 4, 4, 4
+_REPR.maxstring = _REPR.maxother = _REPR.maxlong = SHOWN
+
+
+def shown(value: Any) -> str:
+    """``repr(value)`` for an error message: at most `SHOWN` characters, cheap to make."""
+    try:
+        text = _REPR.repr(value)
+    except ValueError:  # an int past Python's digit limit for str()
+        text = f"<{type(value).__name__} too long to show>"
+    return text if len(text) <= SHOWN else text[: SHOWN - 3] + "..."
+
+
 def _say(what: str, reason: str, value: Any) -> str:
-    return reason if what == REASON_ONLY else f"{what} {reason}, got {value!r}"
+    return reason if what == REASON_ONLY else f"{what} {reason}, got {shown(value)}"
 
 
 # Control characters (C0, DEL, C1) break OMPL's line-based log and terminal output.
@@ -98,7 +117,8 @@ def probability(value: Any, what: str, error: ErrorKind = SettingError) -> float
 
 
 def boolean(value: Any, what: str, error: ErrorKind = SettingError) -> bool:
-    """True/False, 1/0 or the words true/false/yes/no/on/off."""
+    """True/False, 1/0 (also as text), or YAML's words true/false/yes/no/on/off in any case;
+    anything else is refused (a truth test would read ``"false"`` as true)."""
     if isinstance(value, bool) or type(value).__name__ == "bool_":
         return bool(value)
     if isinstance(value, numbers.Integral) and int(value) in (0, 1):
@@ -217,7 +237,7 @@ class Setting:
                 value = int(raw) if self.kind is int else float(raw)
             except ValueError:
                 noun = "whole number" if self.kind is int else "number"
-                raise SettingError(f"{what} must be a {noun}, got {raw!r}") from None
+                raise SettingError(f"{what} must be a {noun}, got {shown(raw)}") from None
         return self.parse(value, what)
 
     def help(self) -> str:
@@ -254,7 +274,7 @@ def parse_settings(
             try:
                 out[name] = s.parse(given[name], REASON_ONLY)
             except TeastarError as exc:
-                raise error(f"{owner}: bad setting {name}={given[name]!r}: {exc}") from None
+                raise error(f"{owner}: bad setting {name}={shown(given[name])}: {exc}") from None
         elif fill_defaults:
             out[name] = s.default
     return out

@@ -78,6 +78,19 @@ def bench(
     ]
 
 
+YAML_OK = "image: m.png\nresolution: 1\norigin: [0, 0, 0]\n"
+
+
+def alias_bomb(folder: Path, key: str) -> Path:
+    """349 bytes of nested YAML aliases ("billion laughs"): 9^8 strings once expanded."""
+    lines = ['a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
+    for prev, cur in zip("abcdefg", "bcdefgh", strict=True):
+        lines.append(f"{cur}: &{cur} [" + ",".join([f"*{prev}"] * 9) + "]")
+    doc = {"image": "m.png", "resolution": "1", "origin": "[0, 0, 0]", key: "*h"}
+    body = "\n".join(lines) + "\n" + "".join(f"{k}: {v}\n" for k, v in doc.items())
+    return text(folder, "bomb.yaml", body)
+
+
 def fifo(folder: Path, name: str) -> Path:
     path = folder / name
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -127,6 +140,44 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
             text(f, "m.yaml", "image: m.png\nresolution: 1\norigin: [0, 0, 0]\nnegate: 2\n")
         ),
         "negate",
+    ),
+    "yaml alias bomb in image": (
+        lambda f: plan(alias_bomb(f, "image")),
+        "bomb.yaml: line 2: YAML aliases (*name) are not accepted",
+    ),
+    "yaml alias bomb in origin": (
+        lambda f: plan(alias_bomb(f, "origin")),
+        "bomb.yaml: line 2: YAML aliases (*name) are not accepted",
+    ),
+    "yaml larger than a megabyte": (
+        lambda f: plan(text(f, "m.yaml", YAML_OK + "#" + "x" * 1_000_000 + "\n")),
+        "m.yaml: larger than 1,000,000 bytes, more than a file of its kind holds",
+    ),
+    "yaml number of 5000 digits": (
+        lambda f: plan(
+            text(f, "m.yaml", YAML_OK.replace("resolution: 1", "resolution: 1" + "0" * 5000))
+        ),
+        "m.yaml: not valid YAML: a number too long to read",
+    ),
+    "yaml of 100,000 values": (
+        lambda f: plan(text(f, "m.yaml", YAML_OK.replace("m.png", str(list(range(10**5)))))),
+        "m.yaml: line 1: more than 10,000 YAML values",
+    ),
+    "yaml image a list": (
+        lambda f: plan(text(f, "m.yaml", YAML_OK.replace("m.png", str(list(range(100)))))),
+        "m.yaml: 'image' must be a file name, got [0, 1, 2, 3, ...]",
+    ),
+    "yaml origin a long string": (
+        lambda f: plan(text(f, "m.yaml", YAML_OK.replace("[0, 0, 0]", "o" * 10**5))),
+        "m.yaml: 'origin' must be [x, y, yaw], got '" + "o" * 21 + "..." + "o" * 22 + "'",
+    ),
+    "yaml negate a word": (
+        lambda f: plan(text(f, "m.yaml", YAML_OK + "negate: maybe\n")),
+        "m.yaml: 'negate' (0 or 1) must be true or false, got 'maybe'",
+    ),
+    "yaml negate 0.5": (
+        lambda f: plan(text(f, "m.yaml", YAML_OK + "negate: 0.5\n")),
+        "m.yaml: 'negate' (0 or 1) must be true or false, got 0.5",
     ),
     "yaml mode raw": (
         lambda f: plan(
@@ -369,6 +420,18 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
         ],
         "on an obstacle",
     ),
+    "problem map option negate a word": (
+        lambda f: bench(
+            f, GOOD_PROBLEM.replace("[cases.a]", '[map_options]\nnegate = "nope"\n[cases.a]')
+        ),
+        "m.png: negate must be true or false, got 'nope'",
+    ),
+    "problem map option negate 2": (
+        lambda f: bench(
+            f, GOOD_PROBLEM.replace("[cases.a]", "[map_options]\nnegate = 2\n[cases.a]")
+        ),
+        "m.png: negate must be true or false, got 2",
+    ),
     "problem map option bad": (
         lambda f: bench(f, GOOD_PROBLEM + "[map_options]\ncell_size = -2\n"),
         "cell_size",
@@ -506,6 +569,9 @@ API_CASES: dict[str, Callable[[], object]] = {
     "robot radius nan": lambda: EMPTY.clear_for_robot(math.nan),
     "load option unknown": lambda: GridMap.load(ARENA2, threshold=3),
     "load option bad": lambda: GridMap.load(ARENA2, unknown="sometimes"),
+    "load negate a word": lambda: GridMap.load(
+        DATA.parent / "ros-maps" / "turtlebot3_world.pgm", negate="maybe"
+    ),
     "search grid past 2^31 cells": _grid_of_too_many_cells,
     "astar start outside": lambda: astar(SMALL, (9, 9), (1, 1)),
     "teastar weight 0.5": lambda: teastar(SMALL, (0, 0), (3, 3), weight=0.5),

@@ -417,3 +417,58 @@ def test_a_scen_file_name_becomes_a_safe_label(tmp_path: Path) -> None:
     scen.write_text((DATA / "arena2.map.scen").read_text())
     (tmp_path / "arena2.map").write_text((DATA / "arena2.map").read_text())
     assert load_problem(scen, sample=2, check=False).name == "weird_name"
+
+
+# -- issue 20: map YAML and booleans ------------------------------------------------------------
+@pytest.mark.parametrize(
+    "key", ["image", "origin", "resolution", "negate", "mode", "free_thresh", "cell_size"]
+)
+def test_a_yaml_alias_bomb_fails_at_once_in_a_short_line(tmp_path: Path, key: str) -> None:
+    from conftest import ROS_MAPS
+
+    from teastar_ompl.errors import MapError
+    from teastar_ompl.maps import GridMap
+
+    lines = ['a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
+    for prev, cur in zip("abcdefg", "bcdefgh", strict=True):
+        lines.append(f"{cur}: &{cur} [" + ",".join([f"*{prev}"] * 9) + "]")
+    doc = {"image": str(ROS_MAPS / "depot.pgm"), "resolution": 1, "origin": "[0, 0, 0]"}
+    doc[key] = "*h"
+    path = tmp_path / "bomb.yaml"
+    path.write_text("\n".join(lines) + "\n" + "".join(f"{k}: {v}\n" for k, v in doc.items()))
+    t0 = time.perf_counter()
+    with pytest.raises(MapError) as info:
+        GridMap.load(path)
+    assert time.perf_counter() - t0 < 0.5
+    assert str(info.value) == f"{path}: line 2: YAML aliases (*name) are not accepted"
+
+
+def test_booleans_are_parsed_not_tested_for_truth(tmp_path: Path) -> None:
+    """``negate = "false"`` used to invert the map (a non-empty string is true)."""
+    import cv2
+    import numpy as np
+
+    from teastar_ompl.maps import GridMap
+
+    picture = np.full((8, 8), 255, np.uint8)
+    picture[2:4, 2:4] = 0
+    cv2.imwrite(str(tmp_path / "m.png"), picture)
+    plain = GridMap.load(tmp_path / "m.png").occupied
+    for word, inverted in [("false", False), ("no", False), ("off", False), ("0", False)]:
+        got = GridMap.load(tmp_path / "m.png", negate=word).occupied
+        assert (got == ~plain).all() if inverted else (got == plain).all(), word
+    for word in ("TRUE", "yes", "On", "1", 1, True):
+        assert (GridMap.load(tmp_path / "m.png", negate=word).occupied == ~plain).all(), word
+    for value, inverted in [('"false"', False), ("no", False), ("true", True), (1, True)]:
+        (tmp_path / "m.yaml").write_text(
+            f"image: m.png\nresolution: 1\norigin: [0, 0, 0]\nnegate: {value}\n"
+        )
+        # map_server's negate: a pixel's occupancy is v / 255 instead of (255 - v) / 255
+        got = GridMap.load(tmp_path / "m.yaml").occupied
+        assert (got == ~plain).all() if inverted else (got == plain).all(), value
+    problem = tmp_path / "p.toml"
+    problem.write_text(
+        'map = "m.png"\n[map_options]\nnegate = "false"\n'
+        "[cases.a]\nstart = [0.5, 0.5]\ngoal = [7.5, 7.5]\n"
+    )
+    assert (load_problem(problem).load_map().occupied == plain).all()

@@ -38,7 +38,7 @@ import yaml
 from teastar_ompl import bundled
 from teastar_ompl.errors import MapError, TeastarError
 from teastar_ompl.files import read_input
-from teastar_ompl.values import point, positive, probability, real
+from teastar_ompl.values import boolean, point, positive, probability, real, shown
 
 #: Extensions OpenCV's image readers use (others are read as images too, by content).
 IMAGE_EXTENSIONS = (
@@ -252,6 +252,7 @@ def _read_image(
     level = 0.0 if otsu else real(threshold, "threshold (a number or 'otsu')", error=MapError)
     res = positive(resolution, "resolution", MapError)
     corner = point(origin, "origin", MapError)
+    negate = boolean(negate, "negate", MapError)  # "false" is a word, not a true value
     gray = _read_gray(path)
     if otsu:
         level, _ = cv2.threshold(gray, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
@@ -319,6 +320,43 @@ def _yaml_number(doc: dict[str, Any], key: str, default: Any = None) -> Any:
     return _unquoted(doc.get(key, default))
 
 
+#: The largest map YAML read, and the most values (nodes) in it: map_server's files are a
+#: few hundred bytes and a dozen values; PyYAML's pure-Python parser takes seconds over
+#: 100,000 values.
+MAX_YAML_BYTES = 1_000_000
+MAX_YAML_NODES = 10_000
+
+
+class _MapYamlLoader(yaml.SafeLoader):
+    """YAML's safe loader without aliases and with a bounded number of values: a few hundred
+    bytes of nested aliases ("billion laughs") expand to gigabytes, and a map YAML has no use
+    for them."""
+
+    nodes = 0
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        mark = self.peek_event().start_mark
+        if self.check_event(yaml.AliasEvent):
+            raise MapError(f"line {mark.line + 1}: YAML aliases (*name) are not accepted")
+        self.nodes += 1
+        if self.nodes > MAX_YAML_NODES:
+            raise MapError(f"line {mark.line + 1}: more than {MAX_YAML_NODES:,} YAML values")
+        return super().compose_node(parent, index)
+
+
+def _load_yaml(path: Path) -> Any:
+    """The YAML document at ``path``, read with `_MapYamlLoader`, at most `MAX_YAML_BYTES`."""
+    data = read_input(path, MapError, text=False, limit=MAX_YAML_BYTES)
+    try:
+        return yaml.load(data.decode("utf-8"), Loader=_MapYamlLoader)
+    except TeastarError:
+        raise
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise MapError(f"not valid YAML: {exc}") from None
+    except ValueError:  # int() refuses more digits than sys.get_int_max_str_digits()
+        raise MapError("not valid YAML: a number too long to read") from None
+
+
 def _read_yaml(path: Path) -> MapLayers:
     """A ROS map_server map. ``image``, ``resolution`` and ``origin`` (``[x, y, yaw]``) are
     required; an optional ``cell_size`` key (ours, not map_server's) coarsens the map to cells
@@ -331,32 +369,27 @@ def _read_yaml(path: Path) -> MapLayers:
     `GridMap.load` makes them obstacles (the default, ``unknown="occupied"``: a robot should
     not plan through unmapped space) or free (``unknown="free"``, ROS's ``allow_unknown``).
     """
-    try:
-        doc = yaml.safe_load(_read_bytes(path).decode("utf-8"))
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise MapError(f"not valid YAML: {exc}") from None
+    doc = _load_yaml(path)
     if not isinstance(doc, dict):
         raise MapError("not a ROS map_server YAML mapping")
     for key in ("image", "resolution", "origin"):
         if key not in doc:
             raise MapError(f"missing required key {key!r}")
     if not isinstance(doc["image"], str) or not doc["image"].strip():
-        raise MapError(f"'image' must be a file name, got {doc['image']!r}")
+        raise MapError(f"'image' must be a file name, got {shown(doc['image'])}")
     resolution = positive(_yaml_number(doc, "resolution"), "resolution", MapError)
     origin = doc["origin"]
     if not isinstance(origin, list | tuple) or len(origin) not in (2, 3):
-        raise MapError(f"'origin' must be [x, y, yaw], got {origin!r}")
+        raise MapError(f"'origin' must be [x, y, yaw], got {shown(origin)}")
     x0, y0, *yaw = (real(_unquoted(v), "origin", error=MapError) for v in origin)
     free = probability(_yaml_number(doc, "free_thresh", 0.196), "free_thresh", MapError)
     occ = probability(_yaml_number(doc, "occupied_thresh", 0.65), "occupied_thresh", MapError)
     if free > occ:
         raise MapError(f"free_thresh {free} is above occupied_thresh {occ}")
-    negate = _yaml_number(doc, "negate", 0)
-    if negate not in (0, 1):  # also admits True/False
-        raise MapError(f"'negate' must be 0 or 1, got {doc.get('negate')!r}")
+    negate = boolean(doc.get("negate", 0), "'negate' (0 or 1)", MapError)
     mode = doc.get("mode", "trinary")
     if mode not in ("trinary", "scale"):
-        raise MapError(f"map mode {mode!r} is not supported (use trinary or scale)")
+        raise MapError(f"map mode {shown(mode)} is not supported (use trinary or scale)")
 
     image = Path(os.path.expanduser(doc["image"]))
     if not image.is_absolute():
@@ -538,10 +571,10 @@ def _polygons(geoms: Iterable[Any]) -> Iterator[Any]:
 # -- value checks -------------------------------------------------------------------------------
 def _bounds(bounds: Any) -> tuple[float, float, float, float]:
     if not isinstance(bounds, list | tuple | np.ndarray) or len(bounds) != 4:
-        raise MapError(f"bounds must be (xmin, ymin, xmax, ymax), got {bounds!r}")
+        raise MapError(f"bounds must be (xmin, ymin, xmax, ymax), got {shown(bounds)}")
     xmin, ymin, xmax, ymax = (real(v, "bounds", error=MapError) for v in bounds)
     if not (xmax > xmin and ymax > ymin):
-        raise MapError(f"bounds must have xmax > xmin and ymax > ymin, got {tuple(bounds)!r}")
+        raise MapError(f"bounds must have xmax > xmin and ymax > ymin, got {shown(tuple(bounds))}")
     return xmin, ymin, xmax, ymax
 
 
