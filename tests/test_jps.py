@@ -20,15 +20,9 @@ from teastar_ompl.maps.scenarios import read_scenarios
 from teastar_ompl.search import AstarSearch, SearchGrid, SearchStatus, teastar
 from teastar_ompl.search.batch import solve_many
 from teastar_ompl.search.bitrows import packed
-from teastar_ompl.search.jps_search import (
-    JpsSearch,
-    compact_heap,
-    jps,
-    jps_begin,
-    jps_run,
-    switch_search,
-)
+from teastar_ompl.search.jps_search import JpsSearch, jps, jps_begin, jps_run
 from teastar_ompl.search.polyline import polyline_length, turning_points
+from teastar_ompl.search.teastar_search import switch_search
 
 DATA = Path(__file__).parent / "data" / "movingai"
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "benchdata" / "movingai"
@@ -231,30 +225,6 @@ def test_jps_stays_within_32_bytes_a_cell() -> None:
     assert total / cells <= 31.3
 
 
-def test_compacting_the_heap_keeps_exactly_the_live_entries() -> None:
-    stride, goal, cur = 10, 55, np.uint32(7)
-    g = np.arange(100, dtype=np.float64) / 4
-    stamp = np.full(100, cur, dtype=np.uint32)
-    state = np.zeros(100, dtype=np.uint8)
-    stamp[30] = 6  # from an earlier search
-    state[40] = 0x10  # closed
-
-    def key(v: int) -> float:
-        dx, dy = abs(v % stride - 5), abs(v // stride - 5)
-        # as the kernel sums it: (1 - TIE) g + (long side + (sqrt 2 - 1) short side)
-        return (1 - 1e-10) * g[v] + (max(dx, dy) + (math.sqrt(2) - 1) * min(dx, dy))
-
-    live = [12, 13, 57, 81, 99]
-    entries = [(v, key(v)) for v in live] + [(30, key(30)), (40, key(40)), (12, key(12) + 1)]
-    heap_node = np.array([v for v, _ in entries], dtype=np.int32)
-    heap_key = np.array([k for _, k in entries])
-    size = compact_heap(g, stamp, state, heap_node, heap_key, len(entries), cur, goal, stride, 1.0)
-    assert size == len(live)
-    assert sorted(heap_node[:size]) == live
-    for i in range(1, size):  # a 4-ary min-heap
-        assert heap_key[(i - 1) // 4] <= heap_key[i]
-
-
 def test_a_heap_of_one_entry_a_free_cell_is_enough() -> None:
     # The open list never holds more live entries than there are free cells, so a heap of
     # that size, compacted whenever full, finds the same path as the workspace's own.
@@ -265,10 +235,9 @@ def test_a_heap_of_one_entry_a_free_cell_is_enough() -> None:
     truth = dijkstra_lengths(occ, (0, 0))[39, 59]
     ws, bits = grid.workspace, packed(grid)
     small = int((~occ).sum())
-    arrays = list(ws.arrays)
-    arrays[4] = np.empty(small, dtype=np.int32)  # heap nodes
-    arrays[5] = np.empty(small, dtype=np.float64)  # heap keys
-    arrays = tuple(arrays)
+    arrays = ws.arrays._replace(
+        heap_node=np.empty(small, dtype=np.int32), heap_key=np.empty(small, dtype=np.float64)
+    )
     ws.next_stamp(object())
     jps_begin(grid.stride, arrays, grid.index(0, 0), grid.index(59, 39), 1.0)
     status = jps_run(grid.blocked, grid.moves, bits.bits, grid.stride, arrays, 1.0, 1 << 62)

@@ -10,7 +10,6 @@ slices.
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Any
 
@@ -18,16 +17,17 @@ import numpy as np
 
 from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.driver import KernelSearch
+from teastar_ompl.search.heaps import pop, sift_up
+from teastar_ompl.search.octile import DCOL, DROW, SQRT2, TIE, U, grid_distance
 from teastar_ompl.search.result import SearchResult, SearchStatus
 from teastar_ompl.search.search_grid import (
+    CLOSED,
     CTL_EXPANSIONS,
     CTL_GOAL,
     CTL_HEAP_SIZE,
     CTL_STAMP,
     CTL_START,
     CTL_STATUS,
-    DCOL,
-    DROW,
     SearchGrid,
 )
 from teastar_ompl.search.settings import (
@@ -37,16 +37,6 @@ from teastar_ompl.search.settings import (
     kernel_settings,
 )
 
-SQRT2 = math.sqrt(2.0)
-# The hot loops index with unsigned integers: numba then skips its negative-index wrap-around
-# branch on every access, which measured 20-25% of the A* time. They also run without numba's
-# reference counting (``_nrt=False``: they allocate nothing), which took a third or more of
-# their time in increfs and decrefs of the arrays they are handed.
-U = np.uint64
-# Keys are (1 - TIE) g + h: among equal f the deeper node wins, which saves many expansions on
-# open maps. It is weighted A* with w = 1 / (1 - TIE), so lengths stay within 1e-10 of optimal.
-TIE = 1e-10
-CLOSED = np.uint8(0x10)
 NO_PARENT = np.uint8(0x0F)
 PARENT_MASK = 0x0F
 RUNNING, FOUND, NO_PATH = (
@@ -56,78 +46,6 @@ RUNNING, FOUND, NO_PATH = (
 )
 
 
-@njit(cache=True, nogil=True, _nrt=False, inline="always")
-def _h(c, r, gc, gr, eight, weight):
-    dx = abs(c - gc)
-    dy = abs(r - gr)
-    if eight:
-        if dx < dy:
-            return weight * (dy + (SQRT2 - 1.0) * dx)
-        return weight * (dx + (SQRT2 - 1.0) * dy)
-    return weight * (dx + dy)
-
-
-@njit(cache=True, nogil=True, _nrt=False, inline="always")
-def _sift_up(heap_node, heap_key, heap_pos, i, node, key):
-    while i > 0:
-        p = (i - 1) >> 2
-        if heap_key[U(p)] <= key:
-            break
-        q = heap_node[U(p)]
-        heap_node[U(i)] = q
-        heap_key[U(i)] = heap_key[U(p)]
-        heap_pos[U(q)] = i
-        i = p
-    heap_node[U(i)] = node
-    heap_key[U(i)] = key
-    heap_pos[U(node)] = i
-
-
-@njit(cache=True, nogil=True, _nrt=False, inline="always")
-def _pop(heap_node, heap_key, heap_pos, size):
-    """Remove the heap's top; ``size`` is the size before removal."""
-    top = heap_node[0]
-    size -= 1
-    if size > 0:
-        node = heap_node[U(size)]
-        key = heap_key[U(size)]
-        i = 0
-        while True:
-            first = 4 * i + 1
-            if first >= size:
-                break
-            if first + 3 < size:
-                # all four children: a branch-light tournament
-                k0 = heap_key[U(first)]
-                k1 = heap_key[U(first + 1)]
-                k2 = heap_key[U(first + 2)]
-                k3 = heap_key[U(first + 3)]
-                a = first if k0 <= k1 else first + 1
-                ka = min(k0, k1)
-                b = first + 2 if k2 <= k3 else first + 3
-                kb = min(k2, k3)
-                m = a if ka <= kb else b
-                mk = min(ka, kb)
-            else:
-                m = first
-                mk = heap_key[U(first)]
-                for k in range(first + 1, size):
-                    if heap_key[U(k)] < mk:
-                        mk = heap_key[U(k)]
-                        m = k
-            if mk >= key:
-                break
-            q = heap_node[U(m)]
-            heap_node[U(i)] = q
-            heap_key[U(i)] = mk
-            heap_pos[U(q)] = i
-            i = m
-        heap_node[U(i)] = node
-        heap_key[U(i)] = key
-        heap_pos[U(node)] = i
-    return top
-
-
 @njit(cache=True, nogil=True, _nrt=False)
 def fill_heuristic(blocked, stride, goal, eight, weight, hfull):
     """Write the heuristic of every free cell (the paper's conventional A* does this first)."""
@@ -135,14 +53,14 @@ def fill_heuristic(blocked, stride, goal, eight, weight, hfull):
     gr = goal // stride
     for v in range(blocked.size):
         if not blocked[v]:
-            hfull[v] = _h(v % stride, v // stride, gc, gr, eight, weight)
+            hfull[v] = grid_distance(v % stride - gc, v // stride - gr, eight, weight)
 
 
 @njit(cache=True, nogil=True, _nrt=False)
 def astar_begin(stride, ws, start, goal, eight, weight, hfull):
     """Seed the open list with ``start``; the workspace's stamp must be fresh. ``ws`` is the
     workspace's arrays (`Workspace.arrays`)."""
-    g, stamp, state, heap_pos, heap_node, heap_key, ctl = ws
+    g, stamp, state, slot, heap_node, heap_key, ctl = ws  # link: heap slots
     cur = np.uint32(ctl[CTL_STAMP])
     stamp[start] = cur
     g[start] = 0.0
@@ -150,10 +68,12 @@ def astar_begin(stride, ws, start, goal, eight, weight, hfull):
     if hfull.size > 0:
         h = hfull[start]
     else:
-        h = _h(start % stride, start // stride, goal % stride, goal // stride, eight, weight)
+        h = grid_distance(
+            start % stride - goal % stride, start // stride - goal // stride, eight, weight
+        )
     heap_node[0] = start
     heap_key[0] = h
-    heap_pos[start] = 0
+    slot[start] = 0
     ctl[CTL_HEAP_SIZE] = 1
     ctl[CTL_START] = start
     ctl[CTL_GOAL] = goal
@@ -169,7 +89,7 @@ def astar_run(moves, stride, ws, eight, weight, hfull, max_expansions):
     rule costs one lookup an expansion rather than up to sixteen; ``ws`` is the workspace's
     arrays (`Workspace.arrays`).
     """
-    g, stamp, state, heap_pos, heap_node, heap_key, ctl = ws
+    g, stamp, state, slot, heap_node, heap_key, ctl = ws  # link: heap slots
     if ctl[CTL_STATUS] != RUNNING:
         return ctl[CTL_STATUS]
     cur = np.uint32(ctl[CTL_STAMP])
@@ -185,7 +105,7 @@ def astar_run(moves, stride, ws, eight, weight, hfull, max_expansions):
         if size == 0:
             status = NO_PATH
             break
-        u = _pop(heap_node, heap_key, heap_pos, size)
+        u = pop(heap_node, heap_key, slot, size)
         size -= 1
         state[U(u)] |= CLOSED
         if u == goal:
@@ -206,13 +126,16 @@ def astar_run(moves, stride, ws, eight, weight, hfull, max_expansions):
                 i = size
                 size += 1
             elif ng < g[U(v)] and not (state[U(v)] & CLOSED):  # a shorter way to an open node
-                i = heap_pos[U(v)]
+                i = slot[U(v)]
             else:
                 continue
             g[U(v)] = ng
             state[U(v)] = d
-            h = hfull[U(v)] if use_table else _h(uc + DCOL[d], ur + DROW[d], gc, gr, eight, weight)
-            _sift_up(heap_node, heap_key, heap_pos, i, v, (1.0 - TIE) * ng + h)
+            if use_table:
+                h = hfull[U(v)]
+            else:
+                h = grid_distance(uc + DCOL[d] - gc, ur + DROW[d] - gr, eight, weight)
+            sift_up(heap_node, heap_key, slot, i, v, (1.0 - TIE) * ng + h)
     ctl[CTL_HEAP_SIZE] = size
     ctl[CTL_EXPANSIONS] += done
     ctl[CTL_STATUS] = status

@@ -81,7 +81,7 @@ def _fresh_stamp(stamp, ctl):
 def _search(use_jps, blocked, moves, bits, stride, ws, start, goal, eight, weight, hfull):
     """One whole search from ``start`` to ``goal``: (length or inf, expansions). ``bits``:
     the packed copies (JPS); ``ws``: the workspace's arrays."""
-    g, stamp, ctl = ws[0], ws[1], ws[6]
+    g, stamp, ctl = ws.g, ws.stamp, ws.ctl
     _fresh_stamp(stamp, ctl)
     big = np.int64(1) << 62
     if use_jps:

@@ -15,16 +15,15 @@ warthog's jps2):
   its successor directions and the octile path to it (diagonal first, then straight) is clear,
   the goal is its only successor (that path costs exactly the heuristic, the least possible).
 
-The open list is a lazy 4-ary heap (entries of closed nodes are skipped when popped), which
-frees the workspace's heap-position array to hold each node's parent. Memory, bytes a padded
-cell: the A* workspace reused as is (g 8, stamp 4, state 1, parent 4 in the heap-position
-array, heap node 4, heap key 8 = 29), the grid's own blocked and moves (2), and the two packed
+The open list is a lazy 4-ary heap (`heaps`: entries of closed nodes are skipped when popped),
+which frees the workspace's ``link`` array to hold each node's parent. Memory, bytes a padded
+cell: the A* workspace reused as is (g 8, stamp 4, state 1, parent 4 in ``link``, heap node 4,
+heap key 8 = 29), the grid's own blocked and moves (2), and the two packed
 copies (2 bits = 0.25, plus at most 64 bytes a grid): 31.25 of the 32 allowed.
 """
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Any
 
@@ -32,28 +31,24 @@ import numpy as np
 from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
 from teastar_ompl.search._kernel_cache import njit
-from teastar_ompl.search.astar_search import AstarSearch
 from teastar_ompl.search.bitrows import FRONT, PackedGrid, packed
 from teastar_ompl.search.driver import KernelSearch
+from teastar_ompl.search.heaps import lazy_compact, lazy_pop, lazy_push
+from teastar_ompl.search.octile import DCOL, DROW, SQRT2, TIE, U, octile
 from teastar_ompl.search.polyline import turning_points
 from teastar_ompl.search.result import SearchResult, SearchStatus
 from teastar_ompl.search.search_grid import (
+    CLOSED,
     CTL_EXPANSIONS,
     CTL_GOAL,
     CTL_HEAP_SIZE,
     CTL_STAMP,
     CTL_START,
     CTL_STATUS,
-    DCOL,
-    DROW,
     SearchGrid,
 )
 from teastar_ompl.search.settings import kernel_settings
 
-SQRT2 = math.sqrt(2.0)
-U = np.uint64  # unsigned indices: numba skips its negative-index check (see astar_search)
-TIE = 1e-10  # the A* kernel's tie-break: keys (1 - TIE) g + h, deeper nodes first
-CLOSED = np.uint8(0x10)
 DIR_MASK = 0x0F
 NO_DIR = np.uint8(0x08)  # the start: entered from nowhere, all eight directions open
 RUNNING, FOUND, NO_PATH = (int(s) for s in SearchStatus)
@@ -72,8 +67,6 @@ DIAG_B = np.array([4, 6, 6, 7], dtype=np.int64)
 # -- word scans ---------------------------------------------------------------------------------
 # The kernels are compiled without reference counting (_nrt=False): they allocate nothing, and
 # numba's increfs and decrefs of the array arguments of every helper took over half the time.
-# Every helper a kernel calls lives in this file, because numba's cache tracks only the file of
-# the function it compiles (a change in another file would leave stale machine code here).
 @njit(cache=True, nogil=True, _nrt=False, inline="always")
 def window(bits, x):
     """64 cells from bit ``x`` of a packed copy on: bit i of the result is bit ``x + i``."""
@@ -139,90 +132,9 @@ def _free_run(bits, x, up):
         d += 63
 
 
-# -- lazy 4-ary heap ----------------------------------------------------------------------------
-@njit(cache=True, nogil=True, _nrt=False, inline="always")
-def _heap_push(heap_node, heap_key, size, node, key):
-    i = size
-    while i > 0:
-        p = (i - 1) >> 2
-        if heap_key[U(p)] <= key:
-            break
-        heap_node[U(i)] = heap_node[U(p)]
-        heap_key[U(i)] = heap_key[U(p)]
-        i = p
-    heap_node[U(i)] = node
-    heap_key[U(i)] = key
-
-
-@njit(cache=True, nogil=True, _nrt=False, inline="always")
-def _heap_pop(heap_node, heap_key, size):
-    """Remove the top; ``size`` is the size before removal."""
-    top = heap_node[0]
-    size -= 1
-    if size > 0:
-        node = heap_node[U(size)]
-        key = heap_key[U(size)]
-        i = 0
-        while True:
-            first = 4 * i + 1
-            if first >= size:
-                break
-            m = first
-            mk = heap_key[U(first)]
-            last = min(first + 4, size)
-            for k in range(first + 1, last):
-                if heap_key[U(k)] < mk:
-                    mk = heap_key[U(k)]
-                    m = k
-            if mk >= key:
-                break
-            heap_node[U(i)] = heap_node[U(m)]
-            heap_key[U(i)] = mk
-            i = m
-        heap_node[U(i)] = node
-        heap_key[U(i)] = key
-    return top
-
-
-@njit(cache=True, nogil=True, _nrt=False, inline="always")
-def _octile(dx, dy, weight):
-    dx = abs(dx)
-    dy = abs(dy)
-    if dx < dy:
-        dx, dy = dy, dx
-    return weight * (dx + (SQRT2 - 1.0) * dy)
-
-
 @njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _key(g, c, r, gc, gr, weight):
-    return (1.0 - TIE) * g + _octile(c - gc, r - gr, weight)
-
-
-@njit(cache=True, nogil=True, _nrt=False)
-def compact_heap(g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weight):
-    """Drop stale entries (closed nodes, superseded keys) and re-heap; returns the new size.
-
-    Live entries are at most one an open node, fewer than the cells, so a full heap always
-    frees room: the heap never needs more than the workspace's one entry a cell.
-    """
-    gc = goal % stride
-    gr = goal // stride
-    n = 0
-    for i in range(size):
-        v = heap_node[i]
-        if state[v] & CLOSED or stamp[v] != cur:
-            continue
-        key = heap_key[i]
-        if key != _key(g[v], v % stride, v // stride, gc, gr, weight):
-            continue
-        heap_node[n] = v
-        heap_key[n] = key
-        n += 1
-    size = 0
-    for i in range(n):  # re-heap in place: entry i only moves to slots < i
-        _heap_push(heap_node, heap_key, size, heap_node[i], heap_key[i])
-        size += 1
-    return size
+    return (1.0 - TIE) * g + octile(c - gc, r - gr, weight)
 
 
 @njit(cache=True, nogil=True, _nrt=False, inline="always")
@@ -230,7 +142,7 @@ def _relax(ws, size, search, node, ng, d, u):
     """Offer ``node`` = (cell, col, row) at cost ``ng``, entered moving ``d``, from ``u``;
     returns the heap size. ``ws``: the workspace's arrays; ``search``: (stamp, goal, stride,
     weight) of the search running."""
-    g, stamp, state, parent, heap_node, heap_key, _ = ws
+    g, stamp, state, parent, heap_node, heap_key, _ = ws  # link: parents
     v, vc, vr = node
     cur, goal, stride, weight = search
     if stamp[U(v)] != cur:
@@ -241,9 +153,11 @@ def _relax(ws, size, search, node, ng, d, u):
     state[U(v)] = d
     parent[U(v)] = u
     if size == heap_node.size:
-        size = compact_heap(g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weight)
+        size = lazy_compact(
+            g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weight, False
+        )
     key = _key(ng, vc, vr, goal % stride, goal // stride, weight)
-    _heap_push(heap_node, heap_key, size, v, key)
+    lazy_push(heap_node, heap_key, size, v, key)
     return size + 1
 
 
@@ -251,15 +165,15 @@ def _relax(ws, size, search, node, ng, d, u):
 @njit(cache=True, nogil=True, _nrt=False)
 def jps_begin(stride, ws, start, goal, weight):
     """Seed the open list with ``start``; the workspace's stamp must be fresh. ``ws`` is the
-    workspace's arrays (`Workspace.arrays`; its heap positions hold the parents)."""
-    g, stamp, state, parent, heap_node, heap_key, ctl = ws
+    workspace's arrays (`Workspace.arrays`; its ``link`` holds the parents)."""
+    g, stamp, state, parent, heap_node, heap_key, ctl = ws  # link: parents
     cur = np.uint32(ctl[CTL_STAMP])
     stamp[start] = cur
     g[start] = 0.0
     state[start] = NO_DIR
     parent[start] = start
     heap_node[0] = start
-    heap_key[0] = _octile(start % stride - goal % stride, start // stride - goal // stride, weight)
+    heap_key[0] = octile(start % stride - goal % stride, start // stride - goal // stride, weight)
     ctl[CTL_HEAP_SIZE] = 1
     ctl[CTL_START] = start
     ctl[CTL_GOAL] = goal
@@ -330,8 +244,8 @@ def jps_run(blocked, moves, bits, stride, ws, weight, max_expansions):
     """Expand up to ``max_expansions`` jump points; returns the status (also kept in ``ctl``).
 
     ``bits`` is the grid's packed copies, ``(rows, cols, lines)`` (`bitrows.PackedGrid`,
-    ``lines`` its padded height); ``ws`` the workspace's arrays, whose heap positions hold the
-    parents (the lazy heap leaves them free). Cells are tracked by column and row too, so the
+    ``lines`` its padded height); ``ws`` the workspace's arrays, whose ``link`` holds the
+    parents (the lazy heap leaves it free). Cells are tracked by column and row too, so the
     loop divides once an expansion.
     """
     rows, cols, lines = bits
@@ -349,7 +263,7 @@ def jps_run(blocked, moves, bits, stride, ws, weight, max_expansions):
     while done < max_expansions:
         u = -1
         while size > 0:
-            u = np.int64(_heap_pop(heap_node, heap_key, size))
+            u = np.int64(lazy_pop(heap_node, heap_key, size))
             size -= 1
             if not state[U(u)] & CLOSED:
                 break
@@ -514,7 +428,7 @@ class JpsSearch(KernelSearch):
     def _path(self, turns_only: bool) -> np.ndarray:
         # a jump point path is its turning points, whatever turns_only asks
         return turning_points(
-            jps_extract(self._ws.heap_pos, self.grid.stride, self._start, self._goal)
+            jps_extract(self._ws.link, self.grid.stride, self._start, self._goal)
         )
 
 
@@ -525,20 +439,3 @@ def jps(
     search = JpsSearch(grid, start, goal, **settings)
     search.step()
     return search.result()
-
-
-def switch_search(
-    grid: SearchGrid,
-    switch: tuple[int, int],
-    goal: tuple[int, int],
-    *,
-    search: str = "astar",
-    precompute_heuristic: bool = False,
-    **settings: Any,
-) -> AstarSearch | JpsSearch:
-    """The search TEA* runs from its switching point: ``search="astar"`` (the paper's) or
-    ``"jps"``; ``settings`` (connectivity, weight) as those searches take them (TEA*'s
-    settings are checked together, `settings.kernel_settings`)."""
-    if search == "jps":
-        return JpsSearch(grid, switch, goal, **settings)
-    return AstarSearch(grid, switch, goal, precompute_heuristic=precompute_heuristic, **settings)

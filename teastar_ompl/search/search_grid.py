@@ -8,25 +8,24 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from teastar_ompl.errors import MapError, QueryError
 from teastar_ompl.search._kernel_cache import njit
+from teastar_ompl.search.octile import DCOL, DROW
 
-#: ``ctl`` slots shared by the A* kernels (an int64 array keeps kernel state between slices).
+#: ``ctl`` slots shared by the kernels (an int64 array keeps kernel state between slices).
 CTL_STAMP, CTL_HEAP_SIZE, CTL_START, CTL_GOAL, CTL_STATUS, CTL_EXPANSIONS = range(6)
 CTL_SIZE = 6
 #: Most cells a padded grid may have: the workspace holds cell indices and heap positions as
 #: int32 (4 bytes a cell each, not 8, to keep the workspace within 32 bytes a cell).
 MAX_PADDED_CELLS = 2**31 - 1
 _MAX_STAMP = 2**32 - 1  # stamps are uint32
-
-
-# Moves: 4 orthogonal first, then 4 diagonal (column step, row step; rows grow downwards).
-DCOL = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
-DROW = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
+#: ``state`` bits: a closed node; the low four bits are the kernel's own (A*: the parent move;
+#: JPS: the direction a node was entered moving).
+CLOSED = np.uint8(0x10)
 
 
 @njit(cache=True, nogil=True)
@@ -48,57 +47,60 @@ def legal_moves(blocked, stride):
     return out
 
 
+class WorkspaceArrays(NamedTuple):
+    """The arrays a kernel takes, one entry a padded cell (``ctl`` aside); numba compiles a
+    named tuple as a plain one, so kernels unpack it or read its fields by name."""
+
+    g: np.ndarray  #: float64: the cost of the best way found to a cell
+    stamp: np.ndarray  #: uint32: the search that last wrote a cell's entries
+    state: np.ndarray  #: uint8: `CLOSED` and the kernel's four bits
+    link: np.ndarray  #: int32: A*'s heap slot of an open cell; lazy-heap kernels' parent cell
+    heap_node: np.ndarray  #: int32: the open list's cells
+    heap_key: np.ndarray  #: float64: the open list's keys
+    ctl: np.ndarray  #: int64[CTL_SIZE]: the search's state between slices
+
+
 class Workspace:
     """Per-cell arrays one search uses, kept between searches so none is re-zeroed.
 
     A cell's entries are valid only where ``stamp`` equals the current search's stamp, so a new
-    search costs nothing up front. Bytes per cell: g 8, stamp 4, state 1, heap position 4, heap
-    node 4, heap key 8 = 29; with the grid's own 2 (blocked, moves), 31 of the 32 allowed.
+    search costs nothing up front. Bytes per cell: g 8, stamp 4, state 1, link 4, heap node 4,
+    heap key 8 = 29; with the grid's own 2 (blocked, moves), 31 of the 32 allowed.
     """
 
-    __slots__ = ("ctl", "g", "heap_key", "heap_node", "heap_pos", "owner", "stamp", "state")
+    __slots__ = ("arrays", "ctl", "g", "heap_key", "heap_node", "link", "owner", "stamp", "state")
 
     def __init__(self, size: int) -> None:
-        self.g = np.empty(size, dtype=np.float64)
-        self.stamp = np.zeros(size, dtype=np.uint32)
-        self.state = np.zeros(size, dtype=np.uint8)
-        self.heap_pos = np.empty(size, dtype=np.int32)
-        self.heap_node = np.empty(size, dtype=np.int32)
-        self.heap_key = np.empty(size, dtype=np.float64)
-        self.ctl = np.zeros(CTL_SIZE, dtype=np.int64)
+        self.arrays = arrays = WorkspaceArrays(
+            g=np.empty(size, dtype=np.float64),
+            stamp=np.zeros(size, dtype=np.uint32),
+            state=np.zeros(size, dtype=np.uint8),
+            link=np.empty(size, dtype=np.int32),
+            heap_node=np.empty(size, dtype=np.int32),
+            heap_key=np.empty(size, dtype=np.float64),
+            ctl=np.zeros(CTL_SIZE, dtype=np.int64),
+        )
+        # each array also as an attribute of its own (a slot: read on every solve)
+        self.g, self.stamp, self.state = arrays.g, arrays.stamp, arrays.state
+        self.link, self.heap_node, self.heap_key = arrays.link, arrays.heap_node, arrays.heap_key
+        self.ctl = arrays.ctl
         self.owner: object | None = None
 
     def next_stamp(self, owner: object) -> None:
         """Start a new search owned by ``owner``; earlier searches on this workspace go stale."""
-        stamp = int(self.ctl[CTL_STAMP]) + 1
-        if stamp >= _MAX_STAMP:  # wrap-around: forget every stamp once
-            self.stamp[:] = 0
-            stamp = 1
-        self.ctl[:] = 0
-        self.ctl[CTL_STAMP] = stamp
+        ctl, stamp = self.ctl, self.stamp
+        s = int(ctl[CTL_STAMP]) + 1
+        if s >= _MAX_STAMP:  # wrap-around: forget every stamp once
+            stamp[:] = 0
+            s = 1
+        ctl[:] = 0
+        ctl[CTL_STAMP] = s
         self.owner = owner
-
-    @property
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """The arrays in the order the A* kernels take them: g, stamp, state, heap position,
-        heap node, heap key, ctl."""
-        return (
-            self.g,
-            self.stamp,
-            self.state,
-            self.heap_pos,
-            self.heap_node,
-            self.heap_key,
-            self.ctl,
-        )
 
     @property
     def nbytes(self) -> int:
         """Memory held by the per-cell arrays."""
-        return sum(
-            a.nbytes
-            for a in (self.g, self.stamp, self.state, self.heap_pos, self.heap_node, self.heap_key)
-        )
+        return sum(a.nbytes for a in self.arrays[:-1])
 
 
 class SearchGrid:

@@ -17,7 +17,7 @@ import numpy as np
 
 from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.astar_search import AstarSearch
-from teastar_ompl.search.jps_search import JpsSearch, switch_search
+from teastar_ompl.search.jps_search import JpsSearch
 from teastar_ompl.search.line_of_sight import centres_clear, trace_centres
 from teastar_ompl.search.result import SearchStatus, TeastarResult
 from teastar_ompl.search.search_grid import SearchGrid
@@ -44,6 +44,23 @@ def switch_index(blocked, stride, c0, r0, cells, n):
         if centres_clear(blocked, stride, c0, r0, v % stride - 1, v // stride - 1):
             return k
     return 0
+
+
+def switch_search(
+    grid: SearchGrid,
+    switch: tuple[int, int],
+    goal: tuple[int, int],
+    *,
+    search: str = "astar",
+    precompute_heuristic: bool = False,
+    **settings: Any,
+) -> AstarSearch | JpsSearch:
+    """The search TEA* runs from its switching point: ``search="astar"`` (the paper's) or
+    ``"jps"``; ``settings`` (connectivity, weight) as those searches take them (TEA*'s
+    settings are checked together, `settings.kernel_settings`)."""
+    if search == "jps":
+        return JpsSearch(grid, switch, goal, **settings)
+    return AstarSearch(grid, switch, goal, precompute_heuristic=precompute_heuristic, **settings)
 
 
 class TeastarSearch:
