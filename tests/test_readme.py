@@ -7,7 +7,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from conftest import ROOT
+from conftest import ROOT, rows
+
+from teastar_ompl.bench.arena import find_database
 
 
 def quick_start_lines() -> list[str]:
@@ -32,18 +34,26 @@ def python_blocks() -> list[str]:
 
 def test_every_python_snippet_runs_from_an_empty_folder(tmp_path: Path) -> None:
     """As a newcomer runs them after ``pip install .``: in a folder of their own, with no
-    checkout to lean on. Both planning examples print the same path length."""
+    checkout to lean on. Both planning examples print the same path length; the Benchmark
+    example writes only ``my-bench/``, a database `teastar arena` serves, with 5 runs of each
+    planner and our extras."""
     printed = []
     for block in python_blocks():
         done = subprocess.run(
             [sys.executable, "-c", block], cwd=tmp_path, capture_output=True, text=True, timeout=300
         )
         assert done.returncode == 0, (block, done.stderr[-2000:])
-        printed.append(done.stdout.split())
-    assert len(printed) == 2
-    python_length, ompl_length = printed[0][0], printed[1][-1]
+        printed.append(done.stdout.splitlines())
+    assert len(printed) == 3
+    python_length, ompl_length = printed[0][0].split()[0], printed[1][-1].split()[-1]
     assert python_length == ompl_length
-    assert list(tmp_path.iterdir()) == []  # nothing written where the user stood
+    runs = "[('geometric_GridAstar', 5), ('geometric_RRTConnect', 5), ('geometric_TEAstar', 5)]"
+    assert printed[2][-1] == runs
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["my-bench"]
+    assert sorted(p.name for p in (tmp_path / "my-bench").iterdir()) == ["benchmark.db", "mine.log"]
+    db = find_database(tmp_path / "my-bench")
+    modes = rows(db, "SELECT DISTINCT teastar_mode FROM runs WHERE teastar_mode IS NOT NULL")
+    assert modes == [("switched",)]
 
 
 #: Paths of one machine that docs must not name (a clone's own paths are relative).
