@@ -472,3 +472,34 @@ def test_booleans_are_parsed_not_tested_for_truth(tmp_path: Path) -> None:
         "[cases.a]\nstart = [0.5, 0.5]\ngoal = [7.5, 7.5]\n"
     )
     assert (load_problem(problem).load_map().occupied == plain).all()
+
+
+# -- issue 20: a run's record grows by a line per experiment ----------------------------------
+def test_progress_lines_resume_and_a_torn_last_line_is_skipped(tmp_path: Path) -> None:
+    problem, planners = write_inputs(tmp_path, cases=2, runs=1, time_limit=0.2)
+    out = tmp_path / "out"
+    bench(problem, planners, out)
+    assert not (out / folder.PROGRESS).exists()  # folded into run.json at the end
+    manifest = json.loads((out / "run.json").read_text())
+    entries = manifest["experiments"]
+    assert sorted(entries) == ["c0", "c1"]
+    # A run killed after c0 and in the middle of writing c1's line: run.json as it was when
+    # the run started, the progress file holding the rest.
+    lines = [json.dumps({"case": c, "entry": entries[c]}) for c in ("c0", "c1")]
+    manifest["experiments"] = {}
+    (out / "run.json").write_text(json.dumps(manifest))
+    (out / folder.PROGRESS).write_text(lines[0] + "\n" + lines[1][: len(lines[1]) // 2])
+    assert sorted(folder.read_manifest(out)["experiments"]) == ["c0"]
+    outcome = bench(problem, planners, out)
+    assert outcome.skipped == ["c0"] and outcome.ran == ["c1"]
+    assert not (out / folder.PROGRESS).exists()
+    assert sorted(json.loads((out / "run.json").read_text())["experiments"]) == ["c0", "c1"]
+
+
+def test_progress_lines_append_after_a_torn_line(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / folder.PROGRESS).write_text('{"case": "a", "entry": {"status": "done"}}\n{"ca')
+    with folder.progress_log(out) as record:
+        record("b", {"status": "failed"})
+    assert sorted(folder.read_progress(out)) == ["a", "b"]

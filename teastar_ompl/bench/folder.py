@@ -3,6 +3,7 @@
 ::
 
     OUT/run.json                 the manifest: settings, each experiment's state, invocations
+    OUT/run.progress.jsonl       experiments finished since run.json was written, a line each
     OUT/logs/<case>.log          one OMPL Benchmark log per finished experiment
     OUT/logs/<case>.paths.json   each planner's median-length path of that experiment
     OUT/benchmark.db             every finished log merged (Planner Arena's SQLite schema)
@@ -10,9 +11,15 @@
     OUT/.lock                    held while a run writes into the folder
 
 Every file is written aside, flushed and renamed (`teastar_ompl.files`), so a kill or a power
-cut leaves the old file or the new one. A case counts as finished when ``run.json`` says so
+cut leaves the old file or the new one. A case counts as finished when the manifest says so
 *and* its log is there, complete and ours (`check_log`); anything else is run again. Paths
-read from ``run.json`` must stay inside the folder.
+read from the manifest must stay inside the folder.
+
+The manifest is ``run.json`` and the lines of ``run.progress.jsonl`` after it: a run appends
+one line per experiment (flushed to disk) instead of rewriting ``run.json``, whose rewrite
+after every experiment made a run's time grow with the square of its cases.
+`write_manifest` writes ``run.json`` whole and then drops the lines it holds; `read_manifest`
+reads both, skipping a line a kill cut short.
 """
 
 from __future__ import annotations
@@ -23,14 +30,15 @@ import fcntl
 import json
 import os
 import re
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 from teastar_ompl.errors import TeastarError
-from teastar_ompl.files import is_temporary, write_text_atomically
+from teastar_ompl.files import is_temporary, output_path, write_text_atomically
 
 MANIFEST = "run.json"
+PROGRESS = "run.progress.jsonl"
 LOGS = "logs"
 LOCK = ".lock"
 #: The line naming the experiment near an OMPL Benchmark log's top, and the last line of each
@@ -56,7 +64,8 @@ def paths_path(out: Path, case: str) -> Path:
 
 # -- the manifest --------------------------------------------------------------------------------
 def read_manifest(out: Path) -> dict[str, Any] | None:
-    """``run.json`` of an output folder, or None when there is none."""
+    """``run.json`` of an output folder with the experiments ``run.progress.jsonl`` adds
+    (`read_progress`), or None when there is no ``run.json``."""
     path = Path(out) / MANIFEST
     if not path.is_file():
         return None
@@ -68,12 +77,61 @@ def read_manifest(out: Path) -> dict[str, Any] | None:
         raise TeastarError(f"{path}: not a teastar bench run manifest")
     if not isinstance(manifest.get("experiments", {}), dict):
         raise TeastarError(f"{path}: its 'experiments' is not a table")
+    progress = read_progress(out)
+    if progress:
+        manifest.setdefault("experiments", {}).update(progress)
     return manifest
 
 
+def read_progress(out: Path) -> dict[str, Any]:
+    """The experiments ``run.progress.jsonl`` records (case -> manifest entry), the last
+    line of a case winning; a line that is not a whole record (a kill mid-write cuts the
+    last one) is skipped: that experiment runs again."""
+    path = Path(out) / PROGRESS
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        return {}
+    except OSError as exc:
+        raise TeastarError(f"{path}: unreadable ({exc.strerror or exc})") from None
+    entries: dict[str, Any] = {}
+    for line in data.split(b"\n"):
+        try:
+            record = json.loads(line)
+        except ValueError:
+            continue
+        if not isinstance(record, dict):
+            continue
+        case, entry = record.get("case"), record.get("entry")
+        if isinstance(case, str) and isinstance(entry, dict):
+            entries[case] = entry
+    return entries
+
+
 def write_manifest(out: Path, manifest: dict[str, Any]) -> None:
-    """Write ``run.json`` (aside, flushed, renamed)."""
+    """Write ``run.json`` (aside, flushed, renamed), then drop ``run.progress.jsonl``:
+    ``manifest`` holds its lines (it was read with `read_manifest` and kept up to date)."""
     write_text_atomically(Path(out) / MANIFEST, json.dumps(manifest, indent=2) + "\n")
+    (Path(out) / PROGRESS).unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def progress_log(out: Path) -> Iterator[Callable[[str, dict[str, Any]], None]]:
+    """``record(case, entry)`` for the duration: appends the manifest entry of a finished
+    experiment to ``run.progress.jsonl`` as one line, flushed to disk, so the record of a
+    run costs the same for its thousandth experiment as for its first."""
+    path = Path(out) / PROGRESS
+    output_path(path)  # a FIFO in its place would block the run
+    with open(path, "ab") as f:
+        if f.tell():  # a kill may have cut the last line: end it, so the next one is whole
+            f.write(b"\n")
+
+        def record(case: str, entry: dict[str, Any]) -> None:
+            f.write(json.dumps({"case": case, "entry": entry}).encode() + b"\n")
+            f.flush()
+            os.fsync(f.fileno())
+
+        yield record
 
 
 # -- logs ----------------------------------------------------------------------------------------
@@ -193,6 +251,7 @@ def _lock_file(path: Path) -> int:
 __all__ = [
     "LOGS",
     "MANIFEST",
+    "PROGRESS",
     "check_log",
     "finished_log",
     "inside",
@@ -200,8 +259,10 @@ __all__ = [
     "log_name",
     "log_path",
     "paths_path",
+    "progress_log",
     "read_manifest",
     "read_paths",
+    "read_progress",
     "remove_temporaries",
     "write_manifest",
 ]

@@ -87,7 +87,7 @@ def run_bench(
         raise TeastarError("choose --workers or --scheduler, not both")
     _check_cases(problem)
     out = Path(out)
-    for name in (folder.MANIFEST, DB_NAME, "summary.csv", "summary.md"):
+    for name in (folder.MANIFEST, folder.PROGRESS, DB_NAME, "summary.csv", "summary.md"):
         output_path(out / name)  # a FIFO or a folder in the way: refused before any work
     planners = len(planner_set.planners)
     with folder.locked(out):
@@ -111,24 +111,26 @@ def run_bench(
         }
         manifest.setdefault("invocations", []).append(invocation)
         (out / folder.LOGS).mkdir(parents=True, exist_ok=True)
-        folder.write_manifest(out, manifest)
+        folder.write_manifest(out, manifest)  # folds in the progress lines of a killed run
 
         bar = Progress(len(tasks), sum(t.total_runs for t in tasks), stream, enabled=progress)
         by_case = {t.case.name: t for t in tasks}
         try:
             grid_map = problem.load_map() if tasks else None
             results = execute(tasks, grid_map, workers=workers, scheduler=scheduler, progress=bar)
-            for result in results:
-                task = by_case[result.case]
-                if isinstance(result, ExperimentFailure):
-                    entries[result.case] = {"status": "failed", "error": result.error, "at": _now()}
-                    outcome.failed[result.case] = result.error
-                    bar.experiment_done(result.case, task.total_runs, f"FAILED: {result.error}")
-                else:
-                    _store(out, task, result, entries)
-                    outcome.ran.append(result.case)
-                    bar.experiment_done(result.case, task.total_runs, f"{result.wall_s:.1f} s")
-                folder.write_manifest(out, manifest)
+            with folder.progress_log(out) as record:  # a line per experiment, not a rewrite
+                for result in results:
+                    task = by_case[result.case]
+                    if isinstance(result, ExperimentFailure):
+                        error = result.error
+                        entries[result.case] = {"status": "failed", "error": error, "at": _now()}
+                        outcome.failed[result.case] = error
+                        bar.experiment_done(result.case, task.total_runs, f"FAILED: {error}")
+                    else:
+                        _store(out, task, result, entries)
+                        outcome.ran.append(result.case)
+                        bar.experiment_done(result.case, task.total_runs, f"{result.wall_s:.1f} s")
+                    record(result.case, entries[result.case])
         finally:
             bar.close()
             invocation["finished"] = _now()
