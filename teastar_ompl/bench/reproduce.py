@@ -213,10 +213,15 @@ def write_csv(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def draw_figures(
-    grid_map: GridMap, results: Sequence[CaseResult], problem: Problem, out: Path
+    grid_map: GridMap,
+    results: Sequence[CaseResult],
+    problem: Problem,
+    out: Path,
+    runs: int | None = None,
 ) -> list[Path]:
     """Figures 2 and 3: every case's path over the arena, its time and length written next to
-    it; for the paper's conventional A* and for TEA*."""
+    it; for the paper's conventional A* and for TEA*. With ``runs``, the labels say the times
+    are medians of that many warm runs."""
     from teastar_ompl.plotting import label_text, plot_paths
 
     written = []
@@ -225,7 +230,9 @@ def draw_figures(
         ("figure3-teastar.png", "teastar", "time-efficient A*"),
     ):
         plans = [r.plans[label] for r in results]
-        texts = [f"{r.case}\n" + label_text(r.times[label], r.lengths[label]) for r in results]
+        texts = [
+            f"{r.case}\n" + label_text(r.times[label], r.lengths[label], runs) for r in results
+        ]
         written.append(
             plot_paths(
                 grid_map,
@@ -253,5 +260,5 @@ def reproduce(problem_path: str | Path, out: str | Path, runs: int = 200) -> tup
     markdown = table_markdown(rows, problem, runs)
     write_text_atomically(out / "table2.csv", write_csv(rows))
     write_text_atomically(out / "table2.md", markdown)
-    draw_figures(grid_map, results, problem, out / "figures")
+    draw_figures(grid_map, results, problem, out / "figures", runs)
     return markdown, out
