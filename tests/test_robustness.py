@@ -503,3 +503,22 @@ def test_progress_lines_append_after_a_torn_line(tmp_path: Path) -> None:
     with folder.progress_log(out) as record:
         record("b", {"status": "failed"})
     assert sorted(folder.read_progress(out)) == ["a", "b"]
+
+
+def test_logs_as_a_symlink_to_another_folder_resume(tmp_path: Path, capsys) -> None:
+    """``out/logs`` linked to another disk: every run ended "no experiment finished" (the
+    logs resolved outside the folder) and redid all."""
+    problem, planners = write_inputs(tmp_path, cases=2, runs=1, time_limit=0.2)
+    out = tmp_path / "out"
+    out.mkdir()
+    (tmp_path / "disk").mkdir()
+    (out / "logs").symlink_to(tmp_path / "disk")
+    argv = ["bench", str(problem), "--planners", str(planners), "--out", str(out), "--quiet"]
+    assert main([*argv, "--no-plots"]) == 0
+    assert main([*argv, "--no-plots"]) == 0
+    assert "0 experiments run, 2 already finished" in capsys.readouterr().out
+    assert sorted(p.name for p in (tmp_path / "disk").glob("*.log")) == ["c0.log", "c1.log"]
+    assert (out / "logs").is_symlink()
+    assert folder.inside(out, "../elsewhere.log") is None
+    assert folder.inside(out, "/etc/passwd") is None
+    assert folder.inside(out, "logs/c0.log") == out / "logs" / "c0.log"

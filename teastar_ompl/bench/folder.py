@@ -31,7 +31,7 @@ import json
 import os
 import re
 from collections.abc import Callable, Iterator
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any
 
 from teastar_ompl.errors import TeastarError
@@ -171,13 +171,16 @@ def finished_log(out: Path, entry: Any, case: Any, planners: int) -> Path | None
 
 
 def inside(out: Path, relative: Any) -> Path | None:
-    """``out / relative`` when that is a path inside ``out`` (a damaged manifest must not make
-    us read or write elsewhere), else None."""
-    if not isinstance(relative, str) or not relative:
+    """``out / relative`` when ``relative`` names a path inside ``out`` (a damaged manifest
+    must not make us read or write elsewhere), else None. Checked by its parts, not by
+    resolving it: ``out/logs`` may be a symlink to another disk, which is the user's
+    choice, while ``..`` or an absolute path in the manifest never is."""
+    if not isinstance(relative, str) or not relative or "\\" in relative:
         return None
-    root = Path(out).resolve()
-    path = (root / relative).resolve()
-    return path if path.is_relative_to(root) and path != root else None
+    parts = PurePosixPath(relative).parts
+    if not parts or parts[0] == "/" or ".." in parts:
+        return None
+    return Path(out).joinpath(*parts)
 
 
 def remove_temporaries(out: Path) -> list[Path]:
