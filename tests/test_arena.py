@@ -68,20 +68,8 @@ def test_planner_arena_shows_our_planners(bench_dir: Path, tmp_path: Path) -> No
         pytest.skip("no /usr/bin/chromium (Debian's chromium package; .ci/run installs it)")
     pytest.importorskip("plannerarena", reason="Planner Arena is the optional extra 'arena'")
     port = free_port()
-    env = {
-        **os.environ,
-        "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
-    }
-    server = subprocess.Popen(
-        [sys.executable, "-m", "teastar_ompl.cli", "arena", str(bench_dir), "--port", str(port)],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    server = serve_arena(bench_dir, port)
     try:
-        wait_for_port(port, server)
         # The page is a Shiny app: the planner list arrives over its websocket after load, so
         # Chromium gets virtual time to run the scripts before it dumps the DOM.
         page = subprocess.run(
@@ -105,16 +93,12 @@ def test_planner_arena_shows_our_planners(bench_dir: Path, tmp_path: Path) -> No
             timeout=120,
         )
     finally:
-        server.terminate()
-        try:
-            server.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            server.kill()
-            server.wait()
+        err = stop(server)
         shutil.rmtree(tmp_path / "chromium", ignore_errors=True)
     dom = page.stdout
     assert "Planner Arena" in dom, page.stderr[-2000:]
     assert 'value="TEAstar"' in dom and 'value="GridAstar"' in dom, dom[-3000:]
+    assert "deprecated" not in err, err[-2000:]  # the page's session ran, without noise
 
 
 def serve_arena(bench_dir: Path, port: int) -> subprocess.Popen:
