@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 import os
+import re
+import shutil
 import signal
 import stat
 import subprocess
@@ -522,3 +524,81 @@ def test_logs_as_a_symlink_to_another_folder_resume(tmp_path: Path, capsys) -> N
     assert folder.inside(out, "../elsewhere.log") is None
     assert folder.inside(out, "/etc/passwd") is None
     assert folder.inside(out, "logs/c0.log") == out / "logs" / "c0.log"
+
+
+# -- issue 20: damaged count lines never reach OMPL's log reader ------------------------------
+def _damage(text: str, damage: str) -> str:
+    lines = text.splitlines()
+    first = {
+        "common": next(i for i, ln in enumerate(lines) if ln.endswith(" common properties")),
+        "experiment": next(i for i, ln in enumerate(lines) if ln.endswith("experiment properties")),
+        "runs": next(i for i, ln in enumerate(lines) if re.fullmatch(r"\d+ runs", ln)),
+        "run properties": next(
+            i for i, ln in enumerate(lines) if ln.endswith(" properties for each run")
+        ),
+        "block end": lines.index("|>>>"),
+    }
+    edits = {
+        "99999999 common properties": ("common", "99999999 common properties"),
+        "999999 experiment properties": ("experiment", "999999 experiment properties"),
+        "-5 runs": ("runs", "-5 runs"),
+        "a word for a count": ("run properties", "many properties for each run"),
+        "a count of 10^5000": ("common", "1" + "0" * 5000 + " common properties"),
+        "a block without its end": ("block end", "|>> cut"),
+        "a run without its values": ("runs", None),
+    }
+    where, new = edits[damage]
+    i = first[where]
+    if where == "block end":  # every block's end: the reader reads on for ever
+        lines = [new if ln == "|>>>" else ln for ln in lines]
+    elif new is None:  # the first run's values lose one
+        lines[i + 1] = lines[i + 1].split("; ", 1)[1]
+    else:
+        lines[i] = new
+    return "\n".join(lines) + "\n"
+
+
+DAMAGES = [
+    "99999999 common properties",
+    "999999 experiment properties",
+    "-5 runs",
+    "a word for a count",
+    "a count of 10^5000",
+    "a block without its end",
+    "a run without its values",
+]
+
+
+@pytest.fixture(scope="module")
+def good_log(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, Path]:
+    tmp_path = tmp_path_factory.mktemp("log")
+    problem, planners = write_inputs(tmp_path, cases=2, runs=2, time_limit=0.2)
+    out = tmp_path / "out"
+    bench(problem, planners, out)
+    return problem, planners, out
+
+
+@pytest.mark.parametrize("damage", DAMAGES)
+def test_a_damaged_count_line_is_refused_before_ompl_reads_it(
+    good_log: tuple, tmp_path: Path, damage: str
+) -> None:
+    _, _, out = good_log
+    log = tmp_path / "c0.log"
+    log.write_text(_damage(folder.log_path(out, "c0").read_text(), damage))
+    t0 = time.perf_counter()
+    reason = folder.check_log(log, "c0", 2)
+    assert reason is not None and reason.startswith("damaged: "), reason
+    assert "\n" not in reason and len(reason) < 120 and time.perf_counter() - t0 < 0.5
+
+
+def test_a_damaged_count_line_is_run_again(good_log: tuple, tmp_path: Path) -> None:
+    """``99999999 common properties`` hung OMPL's reader: the experiment runs again."""
+    problem, planners, first = good_log
+    out = Path(shutil.copytree(first, tmp_path / "out"))
+    log = folder.log_path(out, "c0")
+    log.write_text(_damage(log.read_text(), "99999999 common properties"))
+    argv = ["bench", str(problem), "--planners", str(planners), "--out", str(out)]
+    done = command(*argv, "--quiet", "--no-plots", timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "1 experiments run, 1 already finished" in done.stdout
+    assert folder.check_log(log, "c0", 2) is None

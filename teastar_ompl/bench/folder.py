@@ -34,6 +34,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path, PurePosixPath
 from typing import Any
 
+from teastar_ompl.bench.ompl_log import log_damage
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.files import is_temporary, output_path, write_text_atomically
 
@@ -137,9 +138,10 @@ def progress_log(out: Path) -> Iterator[Callable[[str, dict[str, Any]], None]]:
 # -- logs ----------------------------------------------------------------------------------------
 def check_log(path: Path, experiment: str, planners: int) -> str | None:
     """Why the OMPL log at ``path`` cannot be trusted (None when it can): missing, unreadable,
-    not the log of ``experiment``, or cut short (fewer than ``planners`` complete planner
-    blocks). OMPL's own reader loops forever on some cut logs, so logs are checked before
-    they are merged."""
+    not the log of ``experiment``, cut short (fewer than ``planners`` complete planner
+    blocks), or damaged where OMPL's reader would hang or fail (`ompl_log.log_damage`: a
+    count that is not a whole number within the file, a run with too few values, ...).
+    OMPL's own reader trusts every count, so logs are checked before they are merged."""
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -154,7 +156,8 @@ def check_log(path: Path, experiment: str, planners: int) -> str | None:
         return "its planner count is missing or wrong"
     if lines.count(_PLANNER_END) != planners or lines[-1] != _PLANNER_END:
         return "cut short"
-    return None
+    damage = log_damage(text)
+    return None if damage is None else f"damaged: {damage}"
 
 
 def finished_log(out: Path, entry: Any, case: Any, planners: int) -> Path | None:
