@@ -11,6 +11,7 @@ import math
 import os
 import subprocess
 import sys
+import zlib
 from collections.abc import Callable
 from pathlib import Path
 
@@ -89,6 +90,15 @@ def alias_bomb(folder: Path, key: str) -> Path:
     doc = {"image": "m.png", "resolution": "1", "origin": "[0, 0, 0]", key: "*h"}
     body = "\n".join(lines) + "\n" + "".join(f"{k}: {v}\n" for k, v in doc.items())
     return text(folder, "bomb.yaml", body)
+
+
+def png_header(folder: Path, width: int, height: int) -> Path:
+    """A PNG of ``width`` x ``height`` pixels, cut after its header."""
+    body = b"IHDR" + width.to_bytes(4, "big") + height.to_bytes(4, "big") + bytes([8, 0, 0, 0, 0])
+    chunk = (13).to_bytes(4, "big") + body + zlib.crc32(body).to_bytes(4, "big")
+    path = folder / "big.png"
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk)
+    return path
 
 
 def fifo(folder: Path, name: str) -> Path:
@@ -198,6 +208,15 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     "movingai terrain": (
         lambda f: plan(text(f, "m.map", "type octile\nheight 1\nwidth 2\nmap\n.x\n")),
         "terrain",
+    ),
+    "movingai two width lines": (
+        lambda f: plan(text(f, "m.map", "type octile\nheight 2\nwidth 2\nwidth 3\nmap\n..\n..\n")),
+        "m.map: line 4: a second 'width' line in the header",
+    ),
+    "png header past 2^31 cells": (
+        lambda f: plan(png_header(f, 50000, 50000)),
+        "big.png: the image its header declares (50000 x 50000) is 50,000 x 50,000 cells, too "
+        "large to search",
     ),
     "movingai past 2^31 cells": (
         lambda f: plan(text(f, "m.map", "type octile\nheight 50000\nwidth 50000\nmap\n")),
@@ -400,6 +419,19 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     "problem case name of 300 characters": (
         lambda f: bench(f, GOOD_PROBLEM.replace("[cases.a]", f"[cases.{'c' * 300}]")),
         "p.toml: case name must be at most 100 characters, got 'cccccccccccccccccccc...'",
+    ),
+    "problem extras Foo and foo": (
+        lambda f: bench(f, GOOD_PROBLEM + "Foo = 1\nfoo = 2\n"),
+        "p.toml: case 'a': keys 'Foo' and 'foo' would both be the column case_foo (column "
+        "names ignore case and punctuation)",
+    ),
+    "problem extras a-b and a_b": (
+        lambda f: bench(f, GOOD_PROBLEM + "a-b = 1\na_b = 2\n"),
+        "p.toml: case 'a': keys 'a-b' and 'a_b' would both be the column case_a_b",
+    ),
+    "problem extra named name": (
+        lambda f: bench(f, GOOD_PROBLEM + 'name = "other"\n'),
+        "p.toml: case 'a': key 'name' would be the column case_name, one of ours",
     ),
     "problem extra with a control character": (
         lambda f: bench(f, GOOD_PROBLEM + 'note = "a\\rb"\n'),

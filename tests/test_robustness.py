@@ -602,3 +602,56 @@ def test_a_damaged_count_line_is_run_again(good_log: tuple, tmp_path: Path) -> N
     assert done.returncode == 0, done.stderr
     assert "1 experiments run, 1 already finished" in done.stdout
     assert folder.check_log(log, "c0", 2) is None
+
+
+def test_our_experiment_parameters_are_reserved_columns() -> None:
+    """An extra may not take the column of a parameter we add (``name`` was ``case_name``)."""
+    from teastar_ompl.bench.experiment import ExperimentTask, _parameters
+    from teastar_ompl.bench.problems import RESERVED_COLUMNS, Case, extra_column
+
+    problem = load_problem(DATA.parent.parent.parent / "maps" / "paper-cases.toml", check=False)
+    case = Case("c", (1.0, 1.0), (2.0, 2.0), {"Note": "x"})
+    task = ExperimentTask(problem, case, (), "set", 1, 1.0, 1.0, 1, 1)
+    names = [name for name, _, _ in _parameters(task)]
+    assert names[-1] == extra_column("Note") == "case_note"
+    assert set(names[:-1]) <= RESERVED_COLUMNS
+
+
+# -- issue 20: images checked before decoding, decoders' own lines silenced ---------------------
+def test_an_image_is_checked_against_memory_before_it_decodes(tmp_path: Path, monkeypatch) -> None:
+    """A 0.95 MB PNG of 30000 x 30000 took 2.8 GB and 25 s; its header says so at once."""
+    from test_bad_inputs import png_header
+
+    from teastar_ompl.errors import MapError
+    from teastar_ompl.maps import GridMap, loaders
+
+    monkeypatch.setattr(loaders, "_available_memory", lambda: 2_000_000_000)
+    path = png_header(tmp_path, 30000, 30000)
+    t0 = time.perf_counter()
+    with pytest.raises(MapError) as info:
+        GridMap.load(path)
+    assert time.perf_counter() - t0 < 0.5
+    assert str(info.value) == (
+        f"{path}: the image its header declares (30000 x 30000) is 30,000 x 30,000 cells and "
+        "needs about 32.4 GB to plan on; this machine has 2 GB free"
+    )
+
+
+@pytest.mark.parametrize("damage", ["truncated pgm", "truncated png", "png crc"])
+def test_a_damaged_image_prints_our_line_only(tmp_path: Path, damage: str) -> None:
+    """OpenCV's [ERROR] lines and libpng's "libpng error:" came before ours."""
+    import cv2
+    import numpy as np
+
+    picture = np.random.default_rng(1).integers(0, 255, (64, 64), dtype=np.uint8)
+    ext = ".pgm" if "pgm" in damage else ".png"
+    data = bytearray(cv2.imencode(ext, picture)[1].tobytes())
+    if damage == "png crc":
+        data[60:70] = b"x" * 10
+    else:
+        data = data[: len(data) // 2]
+    path = tmp_path / f"m{ext}"
+    path.write_bytes(bytes(data))
+    done = command("plan", str(path), "--start", "1,1", "--goal", "2,2", timeout=120)
+    assert done.returncode == 2
+    assert done.stderr == f"teastar plan: error: {path}: not an image OpenCV can read\n"

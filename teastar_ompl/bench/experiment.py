@@ -21,7 +21,6 @@ import gc
 import hashlib
 import math
 import os
-import re
 import socket
 import tempfile
 import threading
@@ -32,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from teastar_ompl.bench.planner_sets import PlannerSpec
-from teastar_ompl.bench.problems import Case, Problem
+from teastar_ompl.bench.problems import Case, Problem, extra_column
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps.grid_map import GridMap
 
@@ -96,12 +95,6 @@ def experiment_seed(base_seed: int, case: str) -> int:
     return (int.from_bytes(digest[:4], "big") & 0x7FFFFFFF) or 1
 
 
-def _column(name: str) -> str:
-    """An experiment parameter name that is a plain SQL column name (Planner Arena's tables)."""
-    name = re.sub(r"[^a-z0-9_]", "_", name.lower())
-    return name if name[:1].isalpha() else f"p_{name}"
-
-
 def _parameters(task: ExperimentTask) -> list[tuple[str, str, str]]:
     """The experiment parameters: problem, map, case, query, seeds, planner set, case data."""
     case = task.case
@@ -120,13 +113,13 @@ def _parameters(task: ExperimentTask) -> list[tuple[str, str, str]]:
     ]
     for key, value in case.extra.items():
         if isinstance(value, bool):
-            params.append((_column(f"case_{key}"), "BOOLEAN", str(int(value))))
+            params.append((extra_column(key), "BOOLEAN", str(int(value))))
         elif isinstance(value, int):
-            params.append((_column(f"case_{key}"), "INTEGER", str(value)))
+            params.append((extra_column(key), "INTEGER", str(value)))
         elif isinstance(value, float) and math.isfinite(value):
-            params.append((_column(f"case_{key}"), "REAL", repr(value)))
+            params.append((extra_column(key), "REAL", repr(value)))
         elif isinstance(value, str) and "\n" not in value and " = " not in value:
-            params.append((_column(f"case_{key}"), "VARCHAR(512)", value))
+            params.append((extra_column(key), "VARCHAR(512)", value))
     return params
 
 

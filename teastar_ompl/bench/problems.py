@@ -36,7 +36,7 @@ from teastar_ompl.maps.scenarios import (
     sample_scenarios,
 )
 from teastar_ompl.planning import query_cell
-from teastar_ompl.values import MAX_NAME, point, positive, safe_name, text
+from teastar_ompl.values import MAX_NAME, point, positive, safe_name, shown, text
 
 #: Defaults of a problem file's ``runs`` and ``time_limit`` (`run_settings` checks them).
 DEFAULT_RUNS = 10
@@ -52,6 +52,25 @@ _TOP_KEYS = {
     "length_unit",
     "length_scale",
 }
+
+
+#: The experiments table's columns besides a case's extras: OMPL's own and the experiment
+#: parameters `teastar_ompl.bench.experiment` adds (an extra must not overwrite one).
+RESERVED_COLUMNS = frozenset(
+    (
+        *("id", "name", "totaltime", "timelimit", "memorylimit", "runcount", "version"),
+        *("hostname", "cpuinfo", "date", "seed", "setup"),
+        *("problem", "map", "case_name", "start_x", "start_y", "goal_x", "goal_y"),
+        *("experiment_seed", "base_seed", "planner_set", "state_space"),
+    )
+)
+
+
+def extra_column(key: str) -> str:
+    """The experiments table's column of a case's extra ``key``: ``case_`` and the key in
+    lower case with anything but ``a-z0-9_`` as ``_`` (SQLite's column names ignore case, and
+    OMPL's log reader turns ``-`` into ``_``), so ``Foo``/``foo`` and ``a-b``/``a_b`` meet."""
+    return "case_" + re.sub(r"[^a-z0-9_]", "_", key.lower())
 
 
 @dataclass(frozen=True)
@@ -108,16 +127,28 @@ def _toml_problem(path: Path) -> Problem:
         raise BenchFileError(f"{path}: no cases (add [cases.NAME] tables with start and goal)")
     cases = []
     for name, spec in cases_doc.items():
+        # a case's name names its log and paths files: a label, never a path or a dotfile
+        safe_name(name, f"{path}: case name", BenchFileError)
         where = f"{path}: case {name!r}"
         if not isinstance(spec, dict) or "start" not in spec or "goal" not in spec:
             raise BenchFileError(f"{where} needs start = [x, y] and goal = [x, y]")
-        # a case's name names its log and paths files: a label, never a path or a dotfile
-        safe_name(name, f"{path}: case name", BenchFileError)
         extra = {k: v for k, v in spec.items() if k not in ("start", "goal")}
+        columns: dict[str, str] = {}
         for key, value in extra.items():  # kept in OMPL's line-based log
             text(key, f"{where}: key", BenchFileError)
             if isinstance(value, str):
                 text(value, f"{where}: {key}", BenchFileError)
+            column = extra_column(key)
+            if column in RESERVED_COLUMNS:
+                raise BenchFileError(
+                    f"{where}: key {shown(key)} would be the column {column}, one of ours"
+                )
+            if column in columns:
+                raise BenchFileError(
+                    f"{where}: keys {shown(columns[column])} and {shown(key)} would both be "
+                    f"the column {column} (column names ignore case and punctuation)"
+                )
+            columns[column] = key
         start = point(spec["start"], f"{where} start", BenchFileError)
         goal = point(spec["goal"], f"{where} goal", BenchFileError)
         cases.append(Case(name, start, goal, extra))
@@ -197,4 +228,11 @@ def check_cases(problem: Problem, grid_map: GridMap) -> None:
                 raise BenchFileError(f"{problem.source}: case {case.name!r}: {exc}") from None
 
 
-__all__ = ["Case", "Problem", "check_cases", "load_problem"]
+__all__ = [
+    "RESERVED_COLUMNS",
+    "Case",
+    "Problem",
+    "check_cases",
+    "extra_column",
+    "load_problem",
+]

@@ -24,9 +24,11 @@ Options by kind:
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
+import sys
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -262,6 +264,84 @@ def _read_image(
     return MapLayers(occupied, None, res, corner)
 
 
+@contextlib.contextmanager
+def _quiet_decoders() -> Iterator[None]:
+    """OpenCV's log and the image libraries' own lines on stderr (libpng's "libpng error:
+    IDAT: incorrect data check") off while an image decodes: a file that does not decode is
+    reported by our one-line error, and their lines before it would say it twice. OpenCV's
+    level is set back after; file descriptor 2 is pointed at /dev/null for the call (libpng
+    writes to it directly), where it can be."""
+    logging = cv2.utils.logging
+    level = logging.getLogLevel()
+    logging.setLogLevel(logging.LOG_LEVEL_SILENT)
+    saved = None
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 2)
+        os.close(null)
+    except OSError:  # no stderr to silence
+        pass
+    try:
+        yield
+    finally:
+        if saved is not None:
+            os.dup2(saved, 2)
+            os.close(saved)
+        logging.setLogLevel(level)
+
+
+def _image_size(data: bytes) -> tuple[int, int] | None:
+    """(width, height) an image file declares in its header, read without decoding it: PNG,
+    the PNM family (PBM, PGM, PPM), BMP and JPEG; None for other formats or a header too
+    damaged to read (the decoder then says so)."""
+    if data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR" and len(data) >= 24:
+        return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    if data[:2] == b"BM" and len(data) >= 26:
+        width = int.from_bytes(data[18:22], "little", signed=True)
+        height = int.from_bytes(data[22:26], "little", signed=True)
+        return abs(width), abs(height)
+    if data[:1] == b"P" and data[1:2] in b"123456" and len(data) > 2:
+        return _pnm_size(data)
+    if data[:2] == b"\xff\xd8":
+        return _jpeg_size(data)
+    return None
+
+
+def _pnm_size(data: bytes) -> tuple[int, int] | None:
+    fields: list[int] = []
+    for line in data[2:4096].split(b"\n"):
+        for word in line.split(b"#", 1)[0].split():
+            if not word.isdigit() or len(word) > 12:
+                return None
+            fields.append(int(word))
+            if len(fields) == 2:
+                return fields[0], fields[1]
+    return None
+
+
+def _jpeg_size(data: bytes) -> tuple[int, int] | None:
+    """From the first start-of-frame marker (SOF0..SOF15 but DHT, JPG and DAC)."""
+    at = 2
+    while at + 9 <= len(data):
+        if data[at] != 0xFF:
+            return None
+        marker = data[at + 1]
+        if marker == 0xFF:  # fill byte
+            at += 1
+            continue
+        length = int.from_bytes(data[at + 2 : at + 4], "big")
+        if 0xC0 <= marker <= 0xCF and marker not in (0xC4, 0xC8, 0xCC):
+            height = int.from_bytes(data[at + 5 : at + 7], "big")
+            width = int.from_bytes(data[at + 7 : at + 9], "big")
+            return width, height
+        if marker == 0xDA or length < 2:  # the image data: no frame header before it
+            return None
+        at += 2 + length
+    return None
+
+
 def _read_gray(path: Path) -> np.ndarray:
     """The image at ``path`` as 8-bit gray; 16-bit is scaled down, floating point (EXR, PFM,
     HDR) read as 0..1, colour converted with OpenCV's luminance weights, and transparency
@@ -269,12 +349,16 @@ def _read_gray(path: Path) -> np.ndarray:
     data = _read_bytes(path)
     if not data:
         raise MapError("empty file, not an image")
+    size = _image_size(data)
+    if size is not None:  # before decoding: a 1 MB PNG may declare 30000 x 30000 pixels
+        check_grid_size(*size, f"the image its header declares ({size[0]} x {size[1]})")
     # imdecode rather than imread: same decoders, but non-ASCII paths work and read errors
     # surface above as OSError instead of a bare None.
-    try:
-        img = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
-    except cv2.error:
-        img = None
+    with _quiet_decoders():
+        try:
+            img = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
+        except cv2.error:
+            img = None
     if img is None:
         if path.suffix.lower() in IMAGE_EXTENSIONS:
             raise MapError("not an image OpenCV can read")
@@ -285,6 +369,7 @@ def _read_gray(path: Path) -> np.ndarray:
         )
     if img.size == 0:
         raise MapError("empty image (0 pixels)")
+    check_grid_size(img.shape[1], img.shape[0], f"the image ({img.shape[1]} x {img.shape[0]})")
     if img.dtype == np.uint16:
         img = np.round(img / 257.0).astype(np.uint8)  # 65535 -> 255
     elif img.dtype in (np.float32, np.float64):
@@ -434,6 +519,8 @@ def _read_movingai(
         value = value.strip()
         if not value.isascii():
             raise MapError(f"line {n}: bad header line {raw[:40]!r}")
+        if key in header:  # which of two widths would be the map's?
+            raise MapError(f"line {n}: a second {key!r} line in the header")
         if key == "type":
             if value != "octile":
                 raise MapError(f"line {n}: map type {value!r} is not supported (need octile)")
