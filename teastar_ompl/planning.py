@@ -28,6 +28,7 @@ from teastar_ompl.search import (
     astar,
     jps,
     teastar,
+    theta,
     warm_up,
 )
 from teastar_ompl.search.line_of_sight import point_segment_clear
@@ -128,11 +129,11 @@ def segment_checker(grid_map: GridMap, grid: SearchGrid) -> Callable[[Point, Poi
     return clear
 
 
-_SEARCHES = {"astar": astar, "jps": jps, "teastar": teastar}
+_SEARCHES = {"astar": astar, "jps": jps, "teastar": teastar, "theta": theta}
 
 
 def run_search(grid: SearchGrid, planner: str, start: Cell, goal: Cell, **settings: Any) -> Any:
-    """Run kernel ``planner`` ("astar", "jps", "teastar") between two cells."""
+    """Run kernel ``planner`` ("astar", "jps", "teastar", "theta") between two cells."""
     return _SEARCHES[planner](grid, start, goal, **kernel_settings(planner, settings))
 
 

@@ -240,7 +240,7 @@ def test_a_heap_of_one_entry_a_free_cell_is_enough() -> None:
     )
     ws.next_stamp(object())
     jps_begin(grid.stride, arrays, grid.index(0, 0), grid.index(59, 39), 1.0)
-    status = jps_run(grid.blocked, grid.moves, bits.bits, grid.stride, arrays, 1.0, 1 << 62)
+    status = jps_run(grid.blocked, grid.moves, bits.bits, grid.stride, arrays, 1.0, 1 << 62, np.inf)
     found = status == int(SearchStatus.FOUND)
     assert found == math.isfinite(truth)
     if found:

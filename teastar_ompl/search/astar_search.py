@@ -33,17 +33,16 @@ from teastar_ompl.search.search_grid import (
 from teastar_ompl.search.settings import (
     CONNECTIVITY,
     PRECOMPUTE_HEURISTIC,
+    SHORTEN,
     WEIGHT,
     kernel_settings,
 )
 
 NO_PARENT = np.uint8(0x0F)
 PARENT_MASK = 0x0F
-RUNNING, FOUND, NO_PATH = (
-    int(SearchStatus.RUNNING),
-    int(SearchStatus.FOUND),
-    int(SearchStatus.NO_PATH),
-)
+RUNNING, FOUND, NO_PATH, BOUNDED = (int(s) for s in SearchStatus)
+#: No stop key: the search runs until it finds the goal or runs dry.
+NO_STOP = np.inf
 
 
 @njit(cache=True, nogil=True, _nrt=False)
@@ -82,12 +81,14 @@ def astar_begin(stride, ws, start, goal, eight, weight, hfull):
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def astar_run(moves, stride, ws, eight, weight, hfull, max_expansions):
+def astar_run(moves, stride, ws, eight, weight, hfull, max_expansions, stop_key):
     """Expand up to ``max_expansions`` nodes; returns the status (also kept in ``ctl``).
 
     ``moves`` holds each cell's legal moves as bits (see `SearchGrid.moves`), so the corner
     rule costs one lookup an expansion rather than up to sixteen; ``ws`` is the workspace's
-    arrays (`Workspace.arrays`).
+    arrays (`Workspace.arrays`). The search stops BOUNDED once the least key left is at least
+    ``stop_key`` (`NO_STOP`: never): with weight 1 every path it has not found then costs at
+    least that much.
     """
     g, stamp, state, slot, heap_node, heap_key, ctl = ws  # link: heap slots
     if ctl[CTL_STATUS] != RUNNING:
@@ -104,6 +105,9 @@ def astar_run(moves, stride, ws, eight, weight, hfull, max_expansions):
     while done < max_expansions:
         if size == 0:
             status = NO_PATH
+            break
+        if heap_key[0] >= stop_key:
+            status = BOUNDED
             break
         u = pop(heap_node, heap_key, slot, size)
         size -= 1
@@ -176,6 +180,36 @@ def extract_path(state, stride, start, goal, turns_only):
     return out
 
 
+@njit(cache=True, nogil=True, _nrt=False)
+def astar_turns_into(state, stride, start, goal, out, at):
+    """`extract_path`'s turning points as flat indices, written into ``out`` from index
+    ``at`` on without allocating; returns their count."""
+    n = 1
+    v = goal
+    after = -1
+    while v != start:
+        d = state[U(v)] & PARENT_MASK
+        if after >= 0 and d != after:
+            n += 1
+        after = d
+        v -= DROW[d] * stride + DCOL[d]
+    if goal != start:
+        n += 1
+    k = at + n - 1
+    v = goal
+    after = -1
+    while True:
+        d = state[U(v)] & PARENT_MASK if v != start else -1
+        if after < 0 or v == start or d != after:
+            out[U(k)] = v
+            k -= 1
+        if v == start:
+            break
+        after = d
+        v -= DROW[d] * stride + DCOL[d]
+    return n
+
+
 _NO_TABLE = np.empty(0, dtype=np.float64)
 
 
@@ -185,9 +219,10 @@ class AstarSearch(KernelSearch):
     Args:
         grid: the grid; its workspace serves one search at a time (starting another makes
             this one stale).
-        connectivity, weight, precompute_heuristic: see `teastar_ompl.search.settings`
-            (8 or 4 moves; heuristic weight >= 1; fill the heuristic of every free cell
-            first, as the paper's conventional A* does: same path, more time).
+        connectivity, weight, precompute_heuristic, shorten: see
+            `teastar_ompl.search.settings` (8 or 4 moves; heuristic weight >= 1; fill the
+            heuristic of every free cell first, as the paper's conventional A* does: same
+            path, more time; shorten the path found, `shortening`).
 
     Raises:
         QueryError: a start or goal outside the grid or blocked.
@@ -205,6 +240,7 @@ class AstarSearch(KernelSearch):
         connectivity: int = CONNECTIVITY.default,
         weight: float = WEIGHT.default,
         precompute_heuristic: bool = PRECOMPUTE_HEURISTIC.default,
+        shorten: bool = SHORTEN.default,
     ) -> None:
         # The clock covers the checks too, as TEA*'s does for its A* part, so the two compare.
         t0 = time.perf_counter()
@@ -214,11 +250,13 @@ class AstarSearch(KernelSearch):
                 "connectivity": connectivity,
                 "weight": weight,
                 "precompute_heuristic": precompute_heuristic,
+                "shorten": shorten,
             },
         )
-        self._claim(grid, start, goal)
+        self._claim(grid, start, goal, settings["shorten"])
         self.eight = settings["connectivity"] == 8
         self.weight = settings["weight"]
+        self.stop_key = NO_STOP  # bounded TEA* sets its own (see astar_run)
         ws = self._ws
         self._table = _NO_TABLE
         if settings["precompute_heuristic"]:
@@ -241,6 +279,7 @@ class AstarSearch(KernelSearch):
             self.weight,
             self._table,
             max_expansions,
+            self.stop_key,
         )
 
     def _path(self, turns_only: bool) -> np.ndarray:
@@ -251,7 +290,7 @@ def astar(
     grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int], **settings: Any
 ) -> SearchResult:
     """Plan from ``start`` to ``goal`` with A*; ``settings`` as for `AstarSearch`
-    (connectivity, weight, precompute_heuristic)."""
+    (connectivity, weight, precompute_heuristic, shorten)."""
     search = AstarSearch(grid, start, goal, **settings)
     search.step()
     return search.result()

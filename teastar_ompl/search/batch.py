@@ -30,20 +30,35 @@ from numba.extending import intrinsic
 
 from teastar_ompl.errors import QueryError
 from teastar_ompl.search._kernel_cache import njit
-from teastar_ompl.search.astar_search import astar_begin, astar_run, fill_heuristic
+from teastar_ompl.search.astar_search import (
+    NO_STOP,
+    astar_begin,
+    astar_run,
+    astar_turns_into,
+    fill_heuristic,
+)
 from teastar_ompl.search.bitrows import packed
-from teastar_ompl.search.jps_search import FOUND, jps_begin, jps_run
+from teastar_ompl.search.jps_search import FOUND, jps_begin, jps_path_into, jps_run
 from teastar_ompl.search.line_of_sight import trace_centres
+from teastar_ompl.search.octile import grid_distance
 from teastar_ompl.search.search_grid import CTL_EXPANSIONS, CTL_STAMP, SearchGrid
 from teastar_ompl.search.settings import kernel_settings
+from teastar_ompl.search.shortening import flat_length, shorten_flat
 from teastar_ompl.search.teastar_search import switch_index
+from teastar_ompl.search.theta_search import chain_into, theta_begin, theta_run
 from teastar_ompl.values import integer
 
 #: TEA* modes by code, as `TeastarResult.mode` names them.
 MODES = ("astar", "straight", "switched")
+#: Bounded TEA*'s outcomes by code, as `TeastarResult.bound_outcome` names them ("" = none).
+OUTCOMES = ("", "certified", "searched", "replaced")
+#: The searches by code.
+KIND_ASTAR, KIND_JPS, KIND_THETA = 0, 1, 2
+_KINDS = {"astar": KIND_ASTAR, "jps": KIND_JPS, "theta": KIND_THETA}
 _MONOTONIC = {"linux": 1, "darwin": 6}.get(sys.platform)  # CLOCK_MONOTONIC's number
 _STAMP_WRAP = np.iinfo(np.uint32).max
 _NO_TABLE = np.empty(0, dtype=np.float64)
+_NO_BITS = np.zeros(1, dtype=np.uint64)
 
 
 @intrinsic
@@ -78,48 +93,55 @@ def _fresh_stamp(stamp, ctl):
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def _search(use_jps, blocked, moves, bits, stride, ws, start, goal, eight, weight, hfull):
-    """One whole search from ``start`` to ``goal``: (length or inf, expansions). ``bits``:
-    the packed copies (JPS); ``ws``: the workspace's arrays."""
+def _search(kind, blocked, moves, bits, stride, ws, start, goal, eight, weight, hfull, stop, none):
+    """One whole search from ``start`` to ``goal``: (status, length or inf, expansions).
+    ``bits``: the packed copies (JPS); ``ws``: the workspace's arrays; ``stop``: the stop key
+    (`astar_search.astar_run`); ``none``: an empty int64 array."""
     g, stamp, ctl = ws.g, ws.stamp, ws.ctl
     _fresh_stamp(stamp, ctl)
     big = np.int64(1) << 62
-    if use_jps:
+    if kind == KIND_JPS:
         jps_begin(stride, ws, start, goal, weight)
-        status = jps_run(blocked, moves, bits, stride, ws, weight, big)
+        status = jps_run(blocked, moves, bits, stride, ws, weight, big, stop)
+    elif kind == KIND_THETA:
+        theta_begin(stride, ws, start, goal, weight)
+        status = theta_run(blocked, moves, stride, ws, weight, big, none)
     else:
         if hfull.size > 0:
             fill_heuristic(blocked, stride, goal, eight, weight, hfull)
         astar_begin(stride, ws, start, goal, eight, weight, hfull)
-        status = astar_run(moves, stride, ws, eight, weight, hfull, big)
+        status = astar_run(moves, stride, ws, eight, weight, hfull, big, stop)
     length = g[goal] if status == FOUND else np.inf
-    return length, ctl[CTL_EXPANSIONS]
+    return status, length, ctl[CTL_EXPANSIONS]
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def solve_kernel(
-    teastar,
-    use_jps,
-    proximity,
-    blocked,
-    moves,
-    bits,
-    stride,
-    ws,
-    queries,
-    eight,
-    weight,
-    hfull,
-    cells,
-    out,
-):
-    """Solve every query (rows of start col, row, goal col, row); results into ``out``:
-    (lengths, expansions, times, modes, switches).
+def _path_into(kind, ws, stride, start, goal, out, at):
+    """The found path's vertices (flat indices) into ``out`` from ``at`` on; their count."""
+    if kind == KIND_JPS:
+        return jps_path_into(ws.link, stride, start, goal, out, at)
+    if kind == KIND_THETA:
+        return chain_into(ws.link, start, goal, out, at)
+    return astar_turns_into(ws.state, stride, start, goal, out, at)
 
-    Plain search unless ``teastar``; TEA* writes each query's mode code (`MODES`) and its
-    switching point (-1, -1 in plain-search mode). ``cells`` has room for the longest line.
+
+@njit(cache=True, nogil=True, _nrt=False)
+def solve_kernel(fixed, ws, queries, cells, path, out):
+    """Solve every query (rows of start col, row, goal col, row); results into ``out``:
+    (lengths, expansions, times, modes, switches, raw lengths, shortening times, bound
+    outcomes).
+
+    ``fixed``: (teastar, kind, proximity, bound, shorten, blocked, moves, bits, stride, eight,
+    weight, hfull). Plain search unless ``teastar``; TEA* writes each query's mode code
+    (`MODES`) and its switching point (-1, -1 in plain-search mode), and with ``bound`` >= 0
+    its outcome code (`OUTCOMES`). ``cells`` has room for the longest line, ``path`` (with
+    ``shorten``) for the longest path.
     """
-    lengths, expansions, times, modes, switches = out
+    teastar, kind, proximity, bound, shorten, blocked, moves, bits, stride, eight, weight, hfull = (
+        fixed
+    )
+    lengths, expansions, times, modes, switches, raw, shorten_times, outcomes = out
+    none = cells[:0]
     t_prev = _clock_ns()
     for i in range(queries.shape[0]):
         c0 = queries[i, 0]
@@ -140,16 +162,75 @@ def solve_kernel(
                 mode = 2
                 origin = cells[switch_index(blocked, stride, c0, r0, cells, n)]
             straight = math.sqrt((origin % stride - 1 - c0) ** 2 + (origin // stride - 1 - r0) ** 2)
+        outcome = 0
+        n = 0
         if mode == 1:
-            length, expanded = straight, 0
+            found, length, expanded = True, straight, 0
+            if shorten:
+                path[0] = start
+                path[1] = goal
+                n = 2
         else:
-            length, expanded = _search(
-                use_jps, blocked, moves, bits, stride, ws, origin, goal, eight, weight, hfull
+            status, length, expanded = _search(
+                kind,
+                blocked,
+                moves,
+                bits,
+                stride,
+                ws,
+                origin,
+                goal,
+                eight,
+                weight,
+                hfull,
+                NO_STOP,
+                none,
             )
+            found = status == FOUND
             length += straight
+            if found and shorten:
+                at = 1 if origin != start else 0
+                path[0] = start
+                n = at + _path_into(kind, ws, stride, origin, goal, path, at)
+        if teastar and bound >= 0.0 and found:
+            outcome = 1
+            if mode == 2 and length > (1.0 + bound) * grid_distance(c1 - c0, r1 - r0, eight, 1.0):
+                # the fallback from the start, weighted by 1 + bound and stopped once its
+                # least key (at most (1 + bound) C*) reaches the incumbent (see TeastarSearch;
+                # the margin covers the keys' tie-break)
+                status, found_length, more = _search(
+                    kind,
+                    blocked,
+                    moves,
+                    bits,
+                    stride,
+                    ws,
+                    start,
+                    goal,
+                    eight,
+                    1.0 + bound,
+                    hfull,
+                    length * (1.0 + 1e-9),
+                    none,
+                )
+                expanded += more
+                outcome = 2
+                if status == FOUND and found_length < length:
+                    length = found_length
+                    outcome = 3
+                    if shorten:
+                        n = _path_into(kind, ws, stride, start, goal, path, 0)
+        raw[i] = length
+        shorten_times[i] = 0.0
+        if found and shorten:
+            t = _clock_ns()
+            n = shorten_flat(blocked, stride, path, n, none)
+            length = flat_length(path, n, stride)
+            shorten_times[i] = (_clock_ns() - t) * 1e-9
         lengths[i] = length
         expansions[i] = expanded
         modes[i] = mode
+        outcomes[i] = outcome
         switches[i, 0] = origin % stride - 1 if mode else -1
         switches[i, 1] = origin // stride - 1 if mode else -1
         t = _clock_ns()
@@ -162,8 +243,10 @@ class BatchResult:
     """What `solve_many` returns, one entry a query.
 
     Attributes:
-        lengths: path lengths in cells (``inf`` where the goal cannot be reached).
-        expansions: nodes expanded (jump points for JPS; TEA*: by its search from S only).
+        lengths: path lengths in cells (``inf`` where the goal cannot be reached), after
+            shortening with ``shorten``.
+        expansions: nodes expanded (jump points for JPS; TEA*: by its searches, from S and
+            bounded TEA*'s fallback).
         times_s: each query's wall time inside the compiled loop (monotonic clock; zeros on
             a platform without clock_gettime).
         wall_s, cpu_s: wall time of the whole call, checks included, and the CPU time of
@@ -172,6 +255,12 @@ class BatchResult:
             empty for A* and JPS.
         switch: TEA* only, (n, 2) switching points as (col, row); (-1, -1) in ``"astar"``
             mode, the goal in ``"straight"`` mode.
+        raw_lengths: the lengths before shortening (equal to ``lengths`` without it).
+        shorten_times_s: each query's shortening time (zeros without ``shorten``), part of
+            ``times_s``.
+        bound_outcome: TEA* with a bound only, each query's outcome (``"certified"``,
+            ``"searched"``, ``"replaced"``, as `TeastarResult.bound_outcome`; ``""`` where no
+            path was found); empty otherwise.
     """
 
     lengths: np.ndarray
@@ -181,6 +270,14 @@ class BatchResult:
     cpu_s: float
     mode: np.ndarray
     switch: np.ndarray
+    raw_lengths: np.ndarray
+    shorten_times_s: np.ndarray
+    bound_outcome: np.ndarray
+
+    @property
+    def fell_back(self) -> np.ndarray:
+        """Bounded TEA*: which queries ran the fallback search from the start."""
+        return np.isin(self.bound_outcome, ("searched", "replaced"))
 
     @property
     def found(self) -> np.ndarray:
@@ -192,13 +289,16 @@ def batch_settings(planner: str, settings: dict[str, Any]) -> dict[str, Any]:
     """``settings`` checked for ``planner`` (`settings.kernel_settings`), with the keys the
     compiled loop reads filled in; SettingError if bad."""
     checked = kernel_settings(planner, settings)
-    search = "jps" if planner == "jps" else checked.get("search", "astar")
+    search = checked.get("search", "astar") if planner == "teastar" else planner
+    bound = checked.get("bound")
     return {
         "search": search,
         "connectivity": checked["connectivity"],
         "weight": checked["weight"],
         "precompute_heuristic": checked.get("precompute_heuristic", False),
         "proximity": checked.get("proximity", 0.0),
+        "bound": -1.0 if bound is None else float(bound),
+        "shorten": checked["shorten"],
     }
 
 
@@ -266,15 +366,17 @@ def solve_many(
     ``grid`` in compiled code.
 
     Args:
-        planner: ``"astar"``, ``"jps"`` or ``"teastar"``.
+        planner: ``"astar"``, ``"jps"``, ``"theta"`` or ``"teastar"``.
         threads: how many threads share the queries (each with its own workspace; the
             kernels release the GIL); `default_threads` gives the cores this process may use.
             The results do not depend on it and come in input order.
         settings: as the one-query drivers take them: ``connectivity``, ``weight``,
-            ``precompute_heuristic`` (A*); ``weight`` (JPS); and for TEA* ``proximity`` and
-            ``search`` (``"astar"`` or ``"jps"``, its search from the switching point).
+            ``precompute_heuristic`` (A*); ``weight`` (JPS, Theta*); ``shorten`` (all); and
+            for TEA* ``proximity``, ``search`` (``"astar"`` or ``"jps"``, its search from the
+            switching point) and ``bound``.
 
-    The results equal those of `astar`, `jps_search.jps` and `teastar` one by one. The
+    The results equal those of `astar`, `jps_search.jps`, `theta_search.theta` and `teastar`
+    one by one. The
     queries run in chunks of about 50 ms, so Ctrl-C and SIGTERM stop a long batch between two
     chunks. The calling thread's workspace is taken over (a search running on it goes stale).
 
@@ -287,25 +389,35 @@ def solve_many(
     threads = integer(threads, "threads", low=1, high=1024)
     q = check_queries(grid, queries)
     n = q.shape[0]
-    use_jps = s["search"] == "jps"
-    bits = packed(grid) if use_jps else None
+    kind = _KINDS[s["search"]]
+    bits = packed(grid).bits if kind == KIND_JPS else (_NO_BITS, _NO_BITS, 0)
     teastar = planner == "teastar"
     lengths = np.empty(n, dtype=np.float64)
     expansions = np.empty(n, dtype=np.int64)
     times = np.empty(n, dtype=np.float64)
     modes = np.empty(n, dtype=np.int8)
     switches = np.empty((n, 2), dtype=np.int64)
-    no_bits = np.zeros(1, dtype=np.uint64)
-    fixed = (
-        teastar,
-        use_jps,
-        float(s["proximity"]) if teastar else 0.0,
-        grid.blocked,
-        grid.moves,
-        bits.bits if bits else (no_bits, no_bits, 0),
-        grid.stride,
-    )
-    eight, weight = s["connectivity"] == 8, float(s["weight"])
+    raw = np.empty(n, dtype=np.float64)
+    shorten_times = np.empty(n, dtype=np.float64)
+    outcomes = np.empty(n, dtype=np.int8)
+    shorten = s["shorten"]
+
+    def fixed(hfull: np.ndarray) -> tuple[Any, ...]:
+        return (
+            teastar,
+            kind,
+            float(s["proximity"]) if teastar else 0.0,
+            s["bound"] if teastar else -1.0,
+            shorten,
+            grid.blocked,
+            grid.moves,
+            bits,
+            grid.stride,
+            s["connectivity"] == 8,
+            float(s["weight"]),
+            hfull,
+        )
+
     chunks = _Chunks(n)
     helpers_cpu: list[float] = []
 
@@ -315,21 +427,16 @@ def solve_many(
         ws = grid.workspace
         ws.next_stamp(q)  # claims the workspace; the kernel stamps each query afresh
         hfull = np.zeros(grid.blocked.size) if s["precompute_heuristic"] else _NO_TABLE
+        given = fixed(hfull)
         cells = np.empty(grid.width + grid.height + 1 if teastar else 0, dtype=np.int64)
+        # a path visits a cell at most once, and TEA*'s adds its start
+        path = np.empty(grid.blocked.size + 1 if shorten else 0, dtype=np.int64)
         size = _FIRST_CHUNK
         while (span := chunks.take(size)) is not None:
             i, j = span
             t = time.perf_counter()
-            solve_kernel(
-                *fixed,
-                ws.arrays,
-                q[i:j],
-                eight,
-                weight,
-                hfull,
-                cells,
-                (lengths[i:j], expansions[i:j], times[i:j], modes[i:j], switches[i:j]),
-            )
+            parts = (lengths, expansions, times, modes, switches, raw, shorten_times, outcomes)
+            solve_kernel(given, ws.arrays, q[i:j], cells, path, tuple(a[i:j] for a in parts))
             took = time.perf_counter() - t
             # the next chunk sized to take about _CHUNK_S at this chunk's pace (at most 4x)
             size = int(min(4 * size, max(1, size * _CHUNK_S / max(took, 1e-6))))
@@ -360,6 +467,7 @@ def solve_many(
     if _MONOTONIC is None:
         times[:] = 0.0
     mode = np.array(MODES)[modes] if teastar else np.empty(0, dtype="<U8")
+    bounded = teastar and s["bound"] >= 0.0
     return BatchResult(
         lengths,
         expansions,
@@ -368,4 +476,7 @@ def solve_many(
         time.thread_time() - c0 + sum(helpers_cpu),
         mode,
         switches if teastar else np.empty((0, 2), dtype=np.int64),
+        raw,
+        shorten_times,
+        np.array(OUTCOMES)[outcomes] if bounded else np.empty(0, dtype="<U9"),
     )

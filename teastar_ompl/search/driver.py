@@ -18,6 +18,7 @@ import numpy as np
 
 from teastar_ompl.search.result import SearchResult, SearchStatus, not_found
 from teastar_ompl.search.search_grid import CTL_EXPANSIONS, CTL_STATUS, SearchGrid
+from teastar_ompl.search.shortening import shorten
 
 _FOUND = int(SearchStatus.FOUND)
 _STATUSES = tuple(SearchStatus)  # by code, without the enum's call
@@ -30,17 +31,29 @@ _NO_PATH = "the search found no path"
 class KernelSearch:
     """A resumable search from one cell to another on a `SearchGrid`'s workspace."""
 
-    def _claim(self, grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int]) -> None:
-        """Check the query, and take the grid's workspace (earlier searches go stale)."""
+    def _claim(
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        shorten: bool = False,
+    ) -> None:
+        """Check the query, and take the grid's workspace (earlier searches go stale);
+        ``shorten``: shorten the path once found (`shortening`)."""
         grid.require_free("start", start)
         grid.require_free("goal", goal)
         self.grid = grid
+        self.shorten = shorten
+        #: Once found with ``shorten``: the length before shortening and the time it took.
+        self.raw_length: float | None = None
+        self.shorten_time_s = 0.0
         self._start = grid.index(*start)
         self._goal = grid.index(*goal)
         self._ws = grid.workspace  # the calling thread's
         self._thread = threading.get_ident()
         self._ws.next_stamp(self)
         self._turns: np.ndarray | None = None  # the turning points, once found
+        self._length = math.inf  # their length, once found
 
     def _owned(self) -> None:
         if self._ws.owner is not self:
@@ -60,11 +73,12 @@ class KernelSearch:
 
     @property
     def length(self) -> float:
-        """The found path's length in cells (``inf`` until the goal is reached)."""
+        """The found path's length in cells, shortened with ``shorten`` (``inf`` until the
+        goal is reached)."""
         if self.status != SearchStatus.FOUND:
             return math.inf
         self._owned()
-        return float(self._ws.g[self._goal])
+        return self._length
 
     def step(self, max_expansions: int = 1 << 62) -> SearchStatus:
         """Expand up to ``max_expansions`` nodes; returns the status."""
@@ -72,34 +86,38 @@ class KernelSearch:
         t0 = time.perf_counter()
         status = self._run(max_expansions)
         if status == _FOUND and self._turns is None:
-            self._turns = self._path(True)  # compiled, while the parents are in the cache
+            self._finish()  # compiled, while the parents are in the cache
         self.time_s += time.perf_counter() - t0
         return _STATUSES[status]
+
+    def _finish(self) -> None:
+        """Read the found path's turning points and length (shortened with ``shorten``)."""
+        turns, length = self._path(True), float(self._ws.g[self._goal])
+        if self.shorten:
+            t0 = time.perf_counter()
+            self.raw_length = length
+            turns, length = shorten(self.grid.blocked, self.grid.stride, turns)
+            self.shorten_time_s = time.perf_counter() - t0
+        self._turns, self._length = turns, length
 
     def path(self, turns_only: bool = False) -> np.ndarray:
         """The found path as (n, 2) int64 (col, row) vertices from start to goal: every cell
         the search steps through, or with ``turns_only`` its turning points only (what
-        planners need; a jump point search always gives turning points). The turning points
-        are the search's own array, made once: do not write to it."""
+        planners need; a jump point search, Theta* and a shortened path always give turning
+        points). The turning points are the search's own array, made once: do not write to
+        it."""
         status = self.status
         if status != SearchStatus.FOUND:
             raise RuntimeError(_UNFINISHED if status == SearchStatus.RUNNING else _NO_PATH)
         self._owned()
-        if turns_only and self._turns is not None:
+        if (turns_only or self.shorten) and self._turns is not None:
             return self._turns
         return self._path(turns_only)
 
     def found_path(self) -> tuple[np.ndarray, float]:
         """The found path's turning points (as ``path(turns_only=True)``) and its length in
         cells, in one call: what a planner reads after every solve."""
-        # path(True)'s checks, spelled out: a planner calls this once a solve, and the
-        # version through path() measured slower in teastar bench (paper cases, GridAstar:
-        # 91 against 74 us outside the search, two interleaved rounds).
-        if self._ws.ctl[CTL_STATUS] != _FOUND:
-            self.path(True)  # raises, saying why
-        self._owned()
-        turns = self._turns if self._turns is not None else self._path(True)
-        return turns, float(self._ws.g[self._goal])
+        return self.path(True), self._length
 
     def result(self, turns_only: bool = False) -> SearchResult:
         """The outcome; call once `step` has returned FOUND or NO_PATH. ``turns_only`` as for
@@ -109,7 +127,15 @@ class KernelSearch:
             raise RuntimeError(_UNFINISHED)
         if status == SearchStatus.NO_PATH:
             return not_found(self.expansions, self.time_s)
-        return SearchResult(True, self.path(turns_only), self.length, self.expansions, self.time_s)
+        return SearchResult(
+            True,
+            self.path(turns_only),
+            self.length,
+            self.expansions,
+            self.time_s,
+            raw_length=self.raw_length,
+            shorten_time_s=self.shorten_time_s,
+        )
 
     def _run(self, max_expansions: int) -> int:
         """Run the kernel for up to ``max_expansions`` expansions; returns its status code."""

@@ -47,11 +47,11 @@ from teastar_ompl.search.search_grid import (
     CTL_STATUS,
     SearchGrid,
 )
-from teastar_ompl.search.settings import kernel_settings
+from teastar_ompl.search.settings import EIGHT_ONLY, SHORTEN, WEIGHT, kernel_settings
 
 DIR_MASK = 0x0F
 NO_DIR = np.uint8(0x08)  # the start: entered from nowhere, all eight directions open
-RUNNING, FOUND, NO_PATH = (int(s) for s in SearchStatus)
+RUNNING, FOUND, NO_PATH, BOUNDED = (int(s) for s in SearchStatus)
 _ONE = np.uint64(1)
 _TOP = np.uint64(1 << 63)
 _63 = np.uint64(63)
@@ -240,8 +240,10 @@ def _goal_cost(moves, rows, cols, lines, stride, u, xc, dx, dy):
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def jps_run(blocked, moves, bits, stride, ws, weight, max_expansions):
-    """Expand up to ``max_expansions`` jump points; returns the status (also kept in ``ctl``).
+def jps_run(blocked, moves, bits, stride, ws, weight, max_expansions, stop_key):
+    """Expand up to ``max_expansions`` jump points; returns the status (also kept in ``ctl``),
+    BOUNDED once the least key left is at least ``stop_key`` (as `astar_search.astar_run`;
+    a stale entry's key is never above its node's live one, so the test errs on the safe side).
 
     ``bits`` is the grid's packed copies, ``(rows, cols, lines)`` (`bitrows.PackedGrid`,
     ``lines`` its padded height); ``ws`` the workspace's arrays, whose ``link`` holds the
@@ -261,6 +263,9 @@ def jps_run(blocked, moves, bits, stride, ws, weight, max_expansions):
     done = 0
     status = RUNNING
     while done < max_expansions:
+        if size > 0 and heap_key[0] >= stop_key:
+            status = BOUNDED
+            break
         u = -1
         while size > 0:
             u = np.int64(lazy_pop(heap_node, heap_key, size))
@@ -366,7 +371,34 @@ def jps_extract(parent, stride, start, goal):
     return out
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, _nrt=False)
+def jps_path_into(parent, stride, start, goal, out, at):
+    """`jps_extract`'s vertices as flat indices, written into ``out`` from index ``at`` on
+    without allocating; returns their count."""
+    n = 1
+    v = goal
+    while v != start:
+        u = np.int64(parent[U(v)])
+        y = _turn(u, v, stride)
+        n += 1 if y in (u, v) else 2
+        v = u
+    k = at + n - 1
+    v = goal
+    while True:
+        out[U(k)] = v
+        if v == start:
+            break
+        u = np.int64(parent[U(v)])
+        y = _turn(u, v, stride)
+        if y != u and y != v:
+            k -= 1
+            out[U(k)] = y
+        k -= 1
+        v = u
+    return n
+
+
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
 def _turn(u, v, stride):
     """The cell where the octile path from ``u`` to ``v`` (diagonal first) turns straight."""
     dx = v % stride - u % stride
@@ -376,9 +408,6 @@ def _turn(u, v, stride):
 
 
 # -- Python driver ------------------------------------------------------------------------------
-def jps_settings(connectivity: int = 8, weight: float = 1.0) -> float:
-    """The checked heuristic weight; SettingError for a setting JPS cannot take."""
-    return kernel_settings("jps", {"connectivity": connectivity, "weight": weight})["weight"]
 
 
 class JpsSearch(KernelSearch):
@@ -388,6 +417,7 @@ class JpsSearch(KernelSearch):
         grid: the grid; its workspace (shared with A*) serves one search at a time.
         connectivity: 8 only (accepted so that A*'s settings pass through unchanged).
         weight: heuristic weight (1 = optimal).
+        shorten: shorten the path found (`shortening`).
 
     Call `step` until it returns something other than RUNNING, then `result`. The result's
     ``path`` holds turning points only; ``expansions`` counts jump points expanded.
@@ -403,12 +433,17 @@ class JpsSearch(KernelSearch):
         start: tuple[int, int],
         goal: tuple[int, int],
         *,
-        connectivity: int = 8,
-        weight: float = 1.0,
+        connectivity: int = EIGHT_ONLY.default,
+        weight: float = WEIGHT.default,
+        shorten: bool = SHORTEN.default,
     ) -> None:
         t0 = time.perf_counter()
-        self.weight = jps_settings(connectivity, weight)
-        self._claim(grid, start, goal)
+        settings = kernel_settings(
+            "jps", {"connectivity": connectivity, "weight": weight, "shorten": shorten}
+        )
+        self.weight = settings["weight"]
+        self.stop_key = np.inf  # bounded TEA* sets its own (see jps_run)
+        self._claim(grid, start, goal, settings["shorten"])
         self._packed: PackedGrid = packed(grid)
         jps_begin(grid.stride, self._ws.arrays, self._start, self._goal, self.weight)
         self.time_s = time.perf_counter() - t0
@@ -423,13 +458,12 @@ class JpsSearch(KernelSearch):
             self._ws.arrays,
             self.weight,
             max_expansions,
+            self.stop_key,
         )
 
     def _path(self, turns_only: bool) -> np.ndarray:
         # a jump point path is its turning points, whatever turns_only asks
-        return turning_points(
-            jps_extract(self._ws.link, self.grid.stride, self._start, self._goal)
-        )
+        return turning_points(jps_extract(self._ws.link, self.grid.stride, self._start, self._goal))
 
 
 def jps(

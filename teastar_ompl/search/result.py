@@ -17,6 +17,9 @@ class SearchStatus(enum.IntEnum):
     RUNNING = 0
     FOUND = 1
     NO_PATH = 2
+    #: Stopped at a cost bound: every path the search has left costs at least its stop key
+    #: (bounded TEA*'s certificate, `TeastarSearch`).
+    BOUNDED = 3
 
 
 @dataclass(frozen=True)
@@ -29,7 +32,9 @@ class SearchResult:
             joined by straight clear segments (adjacent cells for A*); empty when not found.
         length: the path's length in cells (``inf`` when not found).
         expansions: nodes expanded by the A* search (TEA*: by its A* part only).
-        time_s: wall time of the search itself, in seconds.
+        time_s: wall time of the search itself, in seconds (shortening included).
+        raw_length: with ``shorten``, the length before shortening (else None).
+        shorten_time_s: the time shortening took (0 without ``shorten``).
     """
 
     found: bool
@@ -37,6 +42,8 @@ class SearchResult:
     length: float
     expansions: int
     time_s: float
+    raw_length: float | None = None
+    shorten_time_s: float = 0.0
 
     @property
     def waypoints(self) -> np.ndarray:
@@ -55,13 +62,16 @@ class TeastarResult(SearchResult):
             ``"straight"`` mode.
         straight_length: length of the straight segment from the start to S, in cells.
         phase_times: seconds spent in each phase: ``proximity`` (with the input checks),
-            ``projection``, ``collision``, ``astar``.
+            ``projection``, ``collision``, ``astar`` (every search: from S, and bounded
+            TEA*'s fallback).
+        bound_outcome: with a bound, how the path was certified (`TeastarSearch`); else None.
     """
 
     mode: str = "astar"
     switch: tuple[int, int] | None = None
     straight_length: float = 0.0
     phase_times: dict[str, float] = field(default_factory=dict)
+    bound_outcome: str | None = None
 
 
 def not_found(expansions: int, time_s: float) -> SearchResult:

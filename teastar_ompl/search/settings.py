@@ -54,16 +54,33 @@ SEARCH = Setting(
     choices=("astar", "jps"),
 )
 
-#: Jump point search moves in 8 directions only (the setting is there so that A*'s pass).
-JPS_CONNECTIVITY = Setting(
-    "connectivity", 8, "grid moves: jump point search is 8-connected", int, choices=(8,)
+SHORTEN = Setting(
+    "shorten",
+    False,
+    "remove every turning point whose neighbours see each other (any-angle path through cell "
+    "centres, never longer, still valid)",
+    bool,
 )
+BOUND = Setting(
+    "bound",
+    None,
+    "TEA*: return paths at most (1 + BOUND) times the grid's shortest, on every query "
+    "(e.g. 0.0389, the paper's; default: none, the paper's TEA*)",
+    float,
+    low=0.0,
+    high=10.0,
+)
+
+#: Jump point search and Theta* move in 8 directions only (the setting is there so that A*'s
+#: pass).
+EIGHT_ONLY = Setting("connectivity", 8, "grid moves: this search is 8-connected", int, choices=(8,))
 
 #: Each kernel's settings, in the order ``--help`` and the docs list them.
 KERNEL_SETTINGS: dict[str, tuple[Setting, ...]] = {
-    "astar": (CONNECTIVITY, WEIGHT, PRECOMPUTE_HEURISTIC),
-    "jps": (JPS_CONNECTIVITY, WEIGHT),
-    "teastar": (PROXIMITY, SEARCH, CONNECTIVITY, WEIGHT, PRECOMPUTE_HEURISTIC),
+    "astar": (CONNECTIVITY, WEIGHT, PRECOMPUTE_HEURISTIC, SHORTEN),
+    "jps": (EIGHT_ONLY, WEIGHT, SHORTEN),
+    "teastar": (PROXIMITY, SEARCH, BOUND, CONNECTIVITY, WEIGHT, PRECOMPUTE_HEURISTIC, SHORTEN),
+    "theta": (EIGHT_ONLY, WEIGHT, SHORTEN),
 }
 #: Every kernel setting once, for the command line.
 ALL_SETTINGS: tuple[Setting, ...] = tuple(
@@ -99,6 +116,8 @@ def _check(kernel: str, given: Mapping[str, Any]) -> dict[str, Any]:
     if declared is None:
         raise SettingError(f"unknown planner {kernel!r}; choose from {', '.join(KERNELS)}")
     settings = parse_settings(declared, given, kernel)
+    if settings.get("bound") is not None and settings["weight"] != 1.0:
+        raise SettingError(f"{kernel}: bound needs weight 1 (its certificate is A*'s own)")
     if settings.get("search") == "jps":  # TEA* from S: what JPS takes
         if settings["connectivity"] != 8:
             raise SettingError(f"{kernel}: search='jps' is 8-connected only, not connectivity 4")

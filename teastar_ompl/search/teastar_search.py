@@ -18,20 +18,23 @@ import numpy as np
 from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.astar_search import AstarSearch
 from teastar_ompl.search.jps_search import JpsSearch
-from teastar_ompl.search.line_of_sight import centres_clear, trace_centres
+from teastar_ompl.search.line_of_sight import trace_centres
 from teastar_ompl.search.result import SearchStatus, TeastarResult
 from teastar_ompl.search.search_grid import SearchGrid
 from teastar_ompl.search.settings import (
+    BOUND,
     CONNECTIVITY,
     PRECOMPUTE_HEURISTIC,
     PROXIMITY,
     SEARCH,
+    SHORTEN,
     WEIGHT,
     kernel_settings,
 )
+from teastar_ompl.search.shortening import shorten
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def switch_index(blocked, stride, c0, r0, cells, n):
     """The switching point: the last of the line's cells ``cells[:n]`` (flat indices, source
     first) whose centre the segment from the source's centre still clears.
@@ -39,9 +42,10 @@ def switch_index(blocked, stride, c0, r0, cells, n):
     The cells before the obstacle are free, but the segment from the source to a cell's centre
     is not the source-goal line itself, so it is checked again, walking back from the obstacle.
     """
+    none = cells[:0]  # the walks record nothing
     for k in range(n - 1, 0, -1):
         v = cells[k]
-        if centres_clear(blocked, stride, c0, r0, v % stride - 1, v // stride - 1):
+        if trace_centres(blocked, stride, c0, r0, v % stride - 1, v // stride - 1, none)[1]:
             return k
     return 0
 
@@ -72,10 +76,26 @@ class TeastarSearch:
         search: the search from S (and for close queries): ``"astar"`` (the paper's) or
             ``"jps"`` (jump point search: 8-connected, the same optimal lengths, far faster
             on open maps).
+        bound: None (the paper's TEA*), or EPS >= 0: the path returned is at most (1 + EPS)
+            times the grid's shortest (see below).
         connectivity, weight, precompute_heuristic: settings of the A* parts (`AstarSearch`).
+        shorten: shorten the path found, straight segment included (`shortening`).
 
     The projection and collision phases run in the constructor (they are one line walk);
     `step` drives the A* part in slices, as `AstarSearch.step` does.
+
+    **The bound.** TEA*'s path (length U) is kept as it is when U <= (1 + EPS) LB, where LB
+    is the heuristic between start and goal (octile, or Manhattan when 4-connected), a length
+    no grid path undercuts; a straight path, and a proximity query (plain optimal A*), always
+    pass. Otherwise TEA* falls back to its search (A* or JPS) from the start, weighted by
+    w = 1 + EPS, with the TEA* path as incumbent. Weighted A* with a consistent heuristic and
+    no re-expansion returns a path of at most w C* (C*: the grid's shortest), and while it
+    runs its least open key is at most w C*. So it stops as soon as that key reaches U (then
+    U <= w C*: the TEA* path is kept) or at the goal (the shorter of the two paths is kept,
+    and the search's is at most w C*). Either way the path returned is at most (1 + EPS) C*,
+    by construction, on every query. The bound needs weight 1 for TEA*'s own searches (the
+    fallback's weight is its own). Shortening afterwards never lengthens a path, so it keeps
+    the bound. `bound_outcome` says what happened.
 
     Raises:
         QueryError: a start or goal outside the grid or blocked.
@@ -90,9 +110,11 @@ class TeastarSearch:
         *,
         proximity: float = PROXIMITY.default,
         search: str = SEARCH.default,
+        bound: float | None = BOUND.default,
         connectivity: int = CONNECTIVITY.default,
         weight: float = WEIGHT.default,
         precompute_heuristic: bool = PRECOMPUTE_HEURISTIC.default,
+        shorten: bool = SHORTEN.default,
     ) -> None:
         # The clock covers the checks too, as AstarSearch's does, so the two compare.
         t0 = time.perf_counter()
@@ -101,13 +123,17 @@ class TeastarSearch:
             {
                 "proximity": proximity,
                 "search": search,
+                "bound": bound,
                 "connectivity": connectivity,
                 "weight": weight,
                 "precompute_heuristic": precompute_heuristic,
+                "shorten": shorten,
             },
         )
         proximity = checked.pop("proximity")
-        search = checked.pop("search")
+        self.search_kind = checked.pop("search")
+        self.bound: float | None = checked.pop("bound")
+        self.shorten: bool = checked.pop("shorten")
         start, goal = (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1]))
         grid.require_free("start", start)
         grid.require_free("goal", goal)
@@ -116,15 +142,25 @@ class TeastarSearch:
         self.switch: tuple[int, int] | None = None
         self.straight_length = 0.0  # from the source to S, in cells
         self.mode = "astar"
-        self._astar: AstarSearch | JpsSearch | None = None  # the search (A* or JPS)
+        #: With a bound: "certified" (by the start-goal heuristic), "searched" (the fallback
+        #: search certified the TEA* path), "replaced" (it found a shorter path, returned);
+        #: None without a bound.
+        self.bound_outcome: str | None = None
+        #: With ``shorten``: the length before shortening, and the time shortening took.
+        self.raw_length: float | None = None
+        self.shorten_time_s = 0.0
+        self._settings = checked  # of the searches (A* or JPS)
+        self._astar: AstarSearch | JpsSearch | None = None  # the search from S
+        self._fallback: AstarSearch | JpsSearch | None = None  # bounded TEA*'s, from start
+        self._expanded = 0  # by the searches before the one running
         self._turns: np.ndarray | None = None  # the path's turning points, once found
-        settings = checked
+        self._length = math.inf
 
         near = math.dist(start, goal) < proximity
         t1 = time.perf_counter()
         self.phase_times["proximity"] = t1 - t0
         if near:
-            self._astar = switch_search(grid, start, goal, search=search, **settings)
+            self._astar = self._search_from(start)
             self.phase_times["astar"] = time.perf_counter() - t1
             return
 
@@ -135,6 +171,7 @@ class TeastarSearch:
         if clear:
             self.mode, self.switch = "straight", goal
             self.straight_length = math.dist(start, goal)
+            self._found(np.array([start, goal], dtype=np.int64), self.straight_length)
             return
 
         s = int(cells[switch_index(grid.blocked, grid.stride, *start, cells, n)])
@@ -142,29 +179,95 @@ class TeastarSearch:
         self.straight_length = math.dist(start, self.switch)
         t3 = time.perf_counter()
         self.phase_times["collision"] = t3 - t2
-        self._astar = switch_search(grid, self.switch, goal, search=search, **settings)
+        self._astar = self._search_from(self.switch)
         self.phase_times["astar"] = time.perf_counter() - t3
+
+    def _search_from(self, cell: tuple[int, int], weight: float = 1.0) -> AstarSearch | JpsSearch:
+        settings = {**self._settings, "weight": weight} if weight != 1.0 else self._settings
+        return switch_search(self.grid, cell, self.goal, search=self.search_kind, **settings)
+
+    @property
+    def _running(self) -> AstarSearch | JpsSearch | None:
+        return self._fallback if self._fallback is not None else self._astar
 
     @property
     def status(self) -> SearchStatus:
-        """RUNNING while the A* part runs, then FOUND or NO_PATH."""
-        return SearchStatus.FOUND if self._astar is None else self._astar.status
+        """RUNNING while a search runs, then FOUND or NO_PATH."""
+        if self._turns is not None:
+            return SearchStatus.FOUND
+        running = self._running
+        return SearchStatus.NO_PATH if running is None else running.status
 
     @property
     def expansions(self) -> int:
-        """Nodes expanded by the A* part so far."""
-        return 0 if self._astar is None else self._astar.expansions
+        """Nodes expanded by the searches so far (from S, and bounded TEA*'s fallback)."""
+        running = self._running
+        if self._turns is not None or running is None:
+            return self._expanded
+        return self._expanded + running.expansions
+
+    @property
+    def fell_back(self) -> bool:
+        """Whether bounded TEA* ran its fallback search from the start."""
+        return self.bound_outcome in ("searched", "replaced")
 
     def step(self, max_expansions: int = 1 << 62) -> SearchStatus:
-        """Run up to ``max_expansions`` expansions of the A* part; returns the status."""
-        if self._astar is None:
+        """Run up to ``max_expansions`` expansions of the search running; returns the status."""
+        if self._turns is not None:
             return SearchStatus.FOUND
         t0 = time.perf_counter()
-        status = self._astar.step(max_expansions)
-        if status == SearchStatus.FOUND and self._turns is None:
-            self._turns = self._joined(self._astar.path(turns_only=True))
+        if self._fallback is None:
+            before = self._astar.expansions
+            found = self._astar.step(max_expansions) == SearchStatus.FOUND
+            max_expansions -= self._astar.expansions - before
+            if found:
+                turns, length = self._astar.found_path()
+                self._found(self._joined(turns), self.straight_length + length)
+        if self._fallback is not None and self._turns is None and max_expansions > 0:
+            status = self._fallback.step(max_expansions)  # the rest of the budget
+            if status != SearchStatus.RUNNING:
+                self._fallen_back(status)
         self.phase_times["astar"] += time.perf_counter() - t0
-        return status
+        return self.status
+
+    def _found(self, turns: np.ndarray, length: float) -> None:
+        """TEA*'s path is there: certify it (or start the fallback), then shorten it."""
+        if self.bound is not None and self.mode != "astar":
+            eight = self._settings["connectivity"] == 8
+            dx, dy = abs(self.goal[0] - self.start[0]), abs(self.goal[1] - self.start[1])
+            lower = dx + dy if not eight else max(dx, dy) + (math.sqrt(2) - 1) * min(dx, dy)
+            if length > (1.0 + self.bound) * lower:
+                self._incumbent = (turns, length)
+                self._expanded = self.expansions
+                self._fallback = self._search_from(self.start, 1.0 + self.bound)
+                # its keys are (1 - 1e-10) g + w h <= w C*: the margin keeps that exact
+                self._fallback.stop_key = length * (1.0 + 1e-9)
+                return
+            self.bound_outcome = "certified"
+        elif self.bound is not None:
+            self.bound_outcome = "certified"  # a proximity query's search is optimal
+        self._finish(turns, length)
+
+    def _fallen_back(self, status: SearchStatus) -> None:
+        turns, length = self._incumbent
+        self.bound_outcome = "searched"
+        if status == SearchStatus.FOUND:
+            found, found_length = self._fallback.found_path()
+            if found_length < length:
+                turns, length = found, found_length
+                self.bound_outcome = "replaced"
+        self._finish(turns, length)
+
+    def _finish(self, turns: np.ndarray, length: float) -> None:
+        self._expanded = self.expansions  # kept: a later search on the grid overwrites ctl
+        if self.fell_back:  # the search from S is stale: its cells are gone
+            self._astar = self._fallback = None
+        if self.shorten:
+            t0 = time.perf_counter()
+            self.raw_length = length
+            turns, length = shorten(self.grid.blocked, self.grid.stride, turns)
+            self.shorten_time_s = time.perf_counter() - t0
+        self._turns, self._length = turns, length
 
     @property
     def time_s(self) -> float:
@@ -174,29 +277,27 @@ class TeastarSearch:
     @property
     def length(self) -> float:
         """The found path's length in cells (``inf`` until the goal is reached)."""
-        if self._astar is None:
-            return self.straight_length
-        return self.straight_length + self._astar.length
+        return self._length
 
     def found_path(self) -> tuple[np.ndarray, float]:
         """The found path's turning points and its length in cells, as
         `AstarSearch.found_path`."""
-        if self._astar is None:
-            return self.path(True), self.straight_length
-        turns, length = self._astar.found_path()
-        return (self._turns if self._turns is not None else self._joined(turns)), (
-            self.straight_length + length
-        )
+        return self.path(True), self._length
 
     def path(self, turns_only: bool = False) -> np.ndarray:
         """The found path, as `AstarSearch.path`: the straight segment's ends, then the A*
-        part's cells (with ``turns_only``, its turning points, made once: do not write to
-        them)."""
-        if self._astar is None:
-            return np.array([self.start, self.goal], dtype=np.int64)
-        if turns_only and self._turns is not None:
+        part's cells (with ``turns_only``, a shortened path, or a bounded TEA* path that is
+        fell back: its turning points, made once: do not write to them)."""
+        if self._turns is None:
+            status = self.status
+            raise RuntimeError(
+                "the search has not finished; call step() until it does"
+                if status == SearchStatus.RUNNING
+                else "the search found no path"
+            )
+        if turns_only or self.shorten or self.fell_back or self._astar is None:
             return self._turns
-        return self._joined(self._astar.path(turns_only))
+        return self._joined(self._astar.path(False))
 
     def _joined(self, part: np.ndarray) -> np.ndarray:
         """The source, then the A* part from S (the A* part alone when S is the source)."""
@@ -218,6 +319,9 @@ class TeastarSearch:
             "switch": self.switch,
             "straight_length": self.straight_length,
             "phase_times": dict(self.phase_times),
+            "bound_outcome": self.bound_outcome,
+            "raw_length": self.raw_length,
+            "shorten_time_s": self.shorten_time_s,
         }
         if status == SearchStatus.NO_PATH:
             path = np.empty((0, 2), dtype=np.int64)
@@ -231,7 +335,7 @@ def teastar(
     grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int], **settings: Any
 ) -> TeastarResult:
     """Plan from ``start`` to ``goal`` with TEA*; ``settings`` as for `TeastarSearch`
-    (proximity, connectivity, weight, precompute_heuristic)."""
+    (proximity, search, bound, connectivity, weight, precompute_heuristic, shorten)."""
     search = TeastarSearch(grid, start, goal, **settings)
     search.step()
     return search.result()

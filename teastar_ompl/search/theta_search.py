@@ -1,0 +1,252 @@
+"""Lazy Theta*: any-angle paths through cell centres, compiled kernel and resumable driver.
+
+Theta* (Nash, Daniel, Koenig and Felner, AAAI 2007) is A* whose nodes may take any earlier
+node in sight as their parent, so a path bends only where it must; Lazy Theta* (Nash, Koenig
+and Tovey, AAAI 2010) checks the sight line once a node is expanded instead of once a
+neighbour is offered (about one line check an expansion rather than eight):
+
+* a neighbour ``v`` of the expanded node ``u`` is offered with ``u``'s parent ``p`` as its
+  parent, at cost ``g(p) + |p v|``, as if ``p`` saw ``v``;
+* when ``v`` is expanded and ``p`` does not see it, ``v`` takes the best of its expanded
+  8-neighbours as its parent instead (one of them offered it, so there is one).
+
+Sight is the supercover rule of the motion validator (`line_of_sight.trace_centres`), so every
+parent link of the path is clear: the path is valid by construction. Moves are 8-connected
+without corner cutting, the heuristic the Euclidean distance (admissible for any-angle paths).
+Paths are not always the shortest any-angle ones (Nash et al. measured them within a few
+tenths of a per cent on game maps; tests/test_any_angle.py compares them with the exact ones).
+
+The open list is a lazy 4-ary heap (`heaps`), which leaves the workspace's ``link`` array free
+for the parents: the A* workspace as it is, no memory of its own.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from teastar_ompl.search._kernel_cache import njit
+from teastar_ompl.search.driver import KernelSearch
+from teastar_ompl.search.heaps import lazy_compact, lazy_pop, lazy_push
+from teastar_ompl.search.line_of_sight import trace_centres
+from teastar_ompl.search.octile import DCOL, DROW, SQRT2, TIE, U, euclidean
+from teastar_ompl.search.result import SearchResult, SearchStatus
+from teastar_ompl.search.search_grid import (
+    CLOSED,
+    CTL_EXPANSIONS,
+    CTL_GOAL,
+    CTL_HEAP_SIZE,
+    CTL_STAMP,
+    CTL_START,
+    CTL_STATUS,
+    SearchGrid,
+)
+from teastar_ompl.search.settings import EIGHT_ONLY, SHORTEN, WEIGHT, kernel_settings
+
+RUNNING, FOUND, NO_PATH, BOUNDED = (int(s) for s in SearchStatus)
+_NO_CELLS = np.empty(0, dtype=np.int64)
+
+
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
+def _sees(blocked, stride, a, b, none):
+    # ``none``: an empty array, so the walk records nothing (and allocates nothing)
+    return trace_centres(
+        blocked, stride, a % stride - 1, a // stride - 1, b % stride - 1, b // stride - 1, none
+    )[1]
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def theta_begin(stride, ws, start, goal, weight):
+    """Seed the open list with ``start``; the workspace's stamp must be fresh. ``ws`` is the
+    workspace's arrays (`Workspace.arrays`; its ``link`` holds the parents)."""
+    g, stamp, state, parent, heap_node, heap_key, ctl = ws
+    stamp[start] = np.uint32(ctl[CTL_STAMP])
+    g[start] = 0.0
+    state[start] = 0
+    parent[start] = start
+    heap_node[0] = start
+    dc, dr = start % stride - goal % stride, start // stride - goal // stride
+    heap_key[0] = euclidean(dc, dr, weight)
+    ctl[CTL_HEAP_SIZE] = 1
+    ctl[CTL_START] = start
+    ctl[CTL_GOAL] = goal
+    ctl[CTL_STATUS] = RUNNING
+    ctl[CTL_EXPANSIONS] = 0
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def theta_run(blocked, moves, stride, ws, weight, max_expansions, none):
+    """Expand up to ``max_expansions`` nodes; returns the status (also kept in ``ctl``).
+    ``none`` is an empty int64 array (the line walks record nothing)."""
+    g, stamp, state, parent, heap_node, heap_key, ctl = ws
+    if ctl[CTL_STATUS] != RUNNING:
+        return ctl[CTL_STATUS]
+    cur = np.uint32(ctl[CTL_STAMP])
+    size = ctl[CTL_HEAP_SIZE]
+    goal = ctl[CTL_GOAL]
+    gc = goal % stride
+    gr = goal // stride
+    done = 0
+    status = RUNNING
+    while done < max_expansions:
+        u = -1
+        while size > 0:
+            u = np.int64(lazy_pop(heap_node, heap_key, size))
+            size -= 1
+            if not state[U(u)] & CLOSED:
+                break
+            u = -1
+        if u < 0:
+            status = NO_PATH
+            break
+        legal = moves[U(u)]
+        p = np.int64(parent[U(u)])
+        if p != u and not _sees(blocked, stride, p, u, none):
+            # the parent assumed when u was offered is out of sight: the best expanded
+            # neighbour instead (the one that offered u is among them)
+            best = np.inf
+            for d in range(8):
+                if (legal >> d) & 1:
+                    v = u + (DROW[d] * stride + DCOL[d])
+                    if stamp[U(v)] == cur and state[U(v)] & CLOSED:
+                        c = g[U(v)] + (SQRT2 if d >= 4 else 1.0)
+                        if c < best:
+                            best = c
+                            p = v
+            g[U(u)] = best
+            parent[U(u)] = p
+        state[U(u)] |= CLOSED
+        if u == goal:
+            status = FOUND
+            break
+        done += 1
+        pu = np.int64(parent[U(u)])
+        gp = g[U(pu)]
+        pc = pu % stride
+        pr = pu // stride
+        uc = u % stride
+        ur = u // stride
+        for d in range(8):
+            if not (legal >> d) & 1:
+                continue
+            v = u + (DROW[d] * stride + DCOL[d])
+            if stamp[U(v)] != cur:
+                stamp[U(v)] = cur
+                state[U(v)] = 0
+                g[U(v)] = np.inf
+            elif state[U(v)] & CLOSED:
+                continue
+            vc = uc + DCOL[d]
+            vr = ur + DROW[d]
+            ng = gp + euclidean(vc - pc, vr - pr, 1.0)
+            if ng >= g[U(v)]:
+                continue
+            g[U(v)] = ng
+            parent[U(v)] = pu
+            if size == heap_node.size:
+                size = lazy_compact(
+                    g, stamp, state, heap_node, heap_key, size, cur, goal, stride, weight, True
+                )
+            key = (1.0 - TIE) * ng + euclidean(vc - gc, vr - gr, weight)
+            lazy_push(heap_node, heap_key, size, v, key)
+            size += 1
+    ctl[CTL_HEAP_SIZE] = size
+    ctl[CTL_EXPANSIONS] += done
+    ctl[CTL_STATUS] = status
+    return status
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def chain_into(parent, start, goal, out, at):
+    """The parent chain from ``start`` to ``goal`` as flat indices, start first, written into
+    ``out`` from index ``at`` on; returns its length."""
+    n = 1
+    v = goal
+    while v != start:
+        v = np.int64(parent[U(v)])
+        n += 1
+    v = goal
+    for k in range(at + n - 1, at - 1, -1):
+        out[U(k)] = v
+        v = np.int64(parent[U(v)])
+    return n
+
+
+def _chain(parent: np.ndarray, stride: int, start: int, goal: int) -> np.ndarray:
+    """The parent chain as (n, 2) int64 (col, row) vertices, start first."""
+    n = 1
+    v = goal
+    while v != start:  # a path has at most a few thousand vertices: Python is fast enough
+        v = int(parent[v])
+        n += 1
+    out = np.empty(n, dtype=np.int64)
+    chain_into(parent, start, goal, out, 0)
+    rows, cols = np.divmod(out, stride)
+    return np.stack([cols - 1, rows - 1], axis=1)
+
+
+class ThetaSearch(KernelSearch):
+    """A resumable Lazy Theta* search from ``start`` to ``goal`` (cells as (col, row)).
+
+    Args:
+        grid: the grid; its workspace (shared with A*) serves one search at a time.
+        connectivity: 8 only (accepted so that A*'s settings pass through unchanged).
+        weight: heuristic weight (1: the usual Theta*).
+        shorten: shorten the path found (`shortening`; Theta*'s paths rarely shorten much).
+
+    Call `step` until it returns something other than RUNNING, then `result`. Paths are
+    their turning points; ``length`` is their Euclidean length in cells.
+
+    Raises:
+        QueryError: a start or goal outside the grid or blocked.
+        SettingError: a bad setting.
+    """
+
+    def __init__(
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        *,
+        connectivity: int = EIGHT_ONLY.default,
+        weight: float = WEIGHT.default,
+        shorten: bool = SHORTEN.default,
+    ) -> None:
+        t0 = time.perf_counter()
+        settings = kernel_settings(
+            "theta", {"connectivity": connectivity, "weight": weight, "shorten": shorten}
+        )
+        self.weight = settings["weight"]
+        self._claim(grid, start, goal, settings["shorten"])
+        theta_begin(grid.stride, self._ws.arrays, self._start, self._goal, self.weight)
+        self.time_s = time.perf_counter() - t0
+
+    def _run(self, max_expansions: int) -> int:
+        grid = self.grid
+        return theta_run(
+            grid.blocked,
+            grid.moves,
+            grid.stride,
+            self._ws.arrays,
+            self.weight,
+            max_expansions,
+            _NO_CELLS,
+        )
+
+    def _path(self, turns_only: bool) -> np.ndarray:
+        # an any-angle path is its turning points, whatever turns_only asks
+        return _chain(self._ws.link, self.grid.stride, self._start, self._goal)
+
+
+def theta(
+    grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int], **settings: Any
+) -> SearchResult:
+    """Plan from ``start`` to ``goal`` with Lazy Theta*; ``settings`` as for `ThetaSearch`."""
+    search = ThetaSearch(grid, start, goal, **settings)
+    search.step()
+    return search.result()
+
+
+__all__ = ["ThetaSearch", "chain_into", "theta", "theta_begin", "theta_run"]

@@ -1,0 +1,101 @@
+"""Independent oracles the search tests compare the kernels with: scipy's Dijkstra on the
+explicit move graph, shapely's exact supercover test, the exact shortest path through cell
+centres (a visibility graph), and random small grids for hypothesis."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import shapely
+from hypothesis import strategies as st
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+
+# -- oracles ------------------------------------------------------------------------------------
+def dijkstra_lengths(occ: np.ndarray, source: tuple[int, int], eight: bool = True) -> np.ndarray:
+    """Shortest lengths from ``source`` to every cell, by scipy's Dijkstra on the explicit
+    move graph (8-connected without corner cutting, or 4-connected)."""
+    h, w = occ.shape
+    free = ~occ
+    moves = [(1, 0, 1.0), (0, 1, 1.0), (-1, 0, 1.0), (0, -1, 1.0)]
+    if eight:
+        moves += [(dc, dr, math.sqrt(2)) for dc in (-1, 1) for dr in (-1, 1)]
+    rows, cols, costs = [], [], []
+    for r in range(h):
+        for c in range(w):
+            if not free[r, c]:
+                continue
+            for dc, dr, cost in moves:
+                c2, r2 = c + dc, r + dr
+                if not (0 <= c2 < w and 0 <= r2 < h) or not free[r2, c2]:
+                    continue
+                if dc and dr and not (free[r, c2] and free[r2, c]):
+                    continue
+                rows.append(r * w + c)
+                cols.append(r2 * w + c2)
+                costs.append(cost)
+    graph = coo_matrix((costs, (rows, cols)), shape=(h * w, h * w)).tocsr()
+    return dijkstra(graph, indices=source[1] * w + source[0]).reshape(h, w)
+
+
+def segment_touches_only_free(occ: np.ndarray, a, b) -> bool:
+    """Exact supercover oracle: the closed segment between cell centres meets no closed
+    blocked cell square (shared corners count as touching)."""
+    line = shapely.LineString([(a[0] + 0.5, a[1] + 0.5), (b[0] + 0.5, b[1] + 0.5)])
+    rows, cols = np.nonzero(occ)
+    boxes = shapely.box(cols, rows, cols + 1, rows + 1)
+    return not bool(np.any(shapely.intersects(boxes, line)))
+
+
+def path_clear(occ: np.ndarray, path: np.ndarray) -> bool:
+    """Every segment of a polyline of cells passes the exact supercover oracle."""
+    return all(segment_touches_only_free(occ, a, b) for a, b in itertools.pairwise(path))
+
+
+grids = st.integers(4, 14).flatmap(
+    lambda n: st.tuples(
+        st.lists(st.booleans(), min_size=n * n, max_size=n * n).map(
+            lambda bits, n=n: np.array(bits, dtype=bool).reshape(n, n)
+        ),
+        st.floats(0.0, 0.45),
+        st.randoms(use_true_random=False),
+    )
+)
+
+
+def random_grid(data) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]] | None:
+    """A grid with obstacle density about p and two distinct free cells, or None."""
+    bits, p, rnd = data
+    n = bits.shape[0]
+    occ = np.array([[rnd.random() < p for _ in range(n)] for _ in range(n)])
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return None
+    i, j = rnd.sample(range(len(free)), 2)
+    (r0, c0), (r1, c1) = free[i], free[j]
+    return occ, (int(c0), int(r0)), (int(c1), int(r1))
+
+
+def any_angle_length(occ: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> float:
+    """The exact shortest path through cell centres under the supercover rule (every segment
+    touches free cells only): Dijkstra on the visibility graph of all free cells, each pair
+    checked by shapely. Small grids only (pairs grow as cells squared)."""
+    free = [(int(c), int(r)) for r, c in np.argwhere(~occ)]
+    index = {cell: i for i, cell in enumerate(free)}
+    rows, cols = np.nonzero(occ)
+    boxes = shapely.box(cols, rows, cols + 1, rows + 1)
+    tree = shapely.STRtree(boxes)
+    a_idx, b_idx, costs = [], [], []
+    for (i, a), (j, b) in itertools.combinations(enumerate(free), 2):
+        line = shapely.LineString([(a[0] + 0.5, a[1] + 0.5), (b[0] + 0.5, b[1] + 0.5)])
+        if len(tree.query(line, predicate="intersects")) == 0:
+            a_idx.append(i)
+            b_idx.append(j)
+            costs.append(math.dist(a, b))
+    n = len(free)
+    graph = coo_matrix((costs, (a_idx, b_idx)), shape=(n, n)).tocsr()
+    lengths = dijkstra(graph, directed=False, indices=index[start])
+    return float(lengths[index[goal]])
