@@ -552,6 +552,20 @@ def _quiet_ompl(verbose: bool) -> None:
     ou.setLogLevel(ou.LOG_INFO if verbose else ou.LOG_NONE)
 
 
+def _as_options(exc: TeastarError) -> str:
+    """The error's message, a setting it starts with named by its option (``runs`` as
+    ``--runs``): the library names settings, the command names flags."""
+    from teastar_ompl.bench.run_settings import BENCH_OPTIONS
+
+    message = str(exc)
+    name = getattr(exc, "setting", None)
+    if not name or not re.match(rf"{re.escape(name)}\b", message):
+        return message
+    declared = {s.name: s for s in (*BENCH_OPTIONS, *ALL_SETTINGS, *MAP_OPTIONS, LENGTH_BOUND)}
+    option = declared[name].option if name in declared else "--" + name.replace("_", "-")
+    return option + message[len(name) :]
+
+
 def _terminate(signum: int, _frame: Any) -> None:
     raise KeyboardInterrupt  # so that every finally block runs: workers stopped, files whole
 
@@ -569,7 +583,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.run(args)
     except TeastarError as exc:
-        print(f"teastar {args.command}: error: {exc}", file=sys.stderr)
+        print(f"teastar {args.command}: error: {_as_options(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:  # an output folder we may not write, a full disk
         name = exc.filename or getattr(exc, "filename2", None) or "output"

@@ -27,4 +27,12 @@ class QueryError(TeastarError):
 
 
 class SettingError(TeastarError):
-    """A setting or option with a value out of its range, of the wrong type, or unknown."""
+    """A setting or option with a value out of its range, of the wrong type, or unknown.
+
+    ``setting`` names the setting when one is to blame, so that a front end can say it its
+    own way (the ``teastar`` command: as the option's flag).
+    """
+
+    def __init__(self, message: str = "", setting: str | None = None) -> None:
+        super().__init__(message)
+        self.setting = setting

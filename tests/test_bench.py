@@ -23,8 +23,7 @@ from teastar_ompl.bench.folder import read_manifest
 from teastar_ompl.bench.planner_sets import PlannerSpec, load_planner_set
 from teastar_ompl.bench.problems import load_problem
 from teastar_ompl.bench.progress import Progress
-from teastar_ompl.bench.run_settings import resolve_settings
-from teastar_ompl.bench.runner import run_bench
+from teastar_ompl.bench.runner import resolve_settings, run_bench
 from teastar_ompl.bench.summary import COLUMNS, choose_baseline, quartiles, write_summary
 from teastar_ompl.cli import main
 from teastar_ompl.errors import TeastarError

@@ -119,3 +119,31 @@ def test_bad_planner_sets(tmp_path: Path) -> None:
     assert "no planners" in one_line_error(
         write(tmp_path, "e.toml", 'name = "x"\n'), load_planner_set
     )
+
+
+def test_library_errors_name_settings_and_the_command_names_flags(tmp_path: Path) -> None:
+    """A bad run setting given to the library names the setting, never a flag; the
+    ``teastar`` command says the same with the option's flag."""
+    from teastar_ompl.bench.runner import resolve_settings
+    from teastar_ompl.cli import _as_options
+    from teastar_ompl.errors import SettingError
+
+    problem = load_problem(DATA / "arena2.map.scen", sample=2)
+    planners = load_planner_set(resolve("paper", "planners"))
+    for given, setting, option in (
+        ({"runs": 0}, "runs", "--runs"),
+        ({"time_limit": -1.0}, "time_limit", "--time"),
+        ({"seed": -1}, "seed", "--seed"),
+    ):
+        args = {"runs": None, "time_limit": None, "seed": None, **given}
+        with pytest.raises(SettingError) as info:
+            resolve_settings(tmp_path, problem, planners, **args)
+        assert info.value.setting == setting and "--" not in str(info.value)
+        assert str(info.value).startswith(setting + " ")
+        assert _as_options(info.value) == option + str(info.value)[len(setting) :]
+    with pytest.raises(SettingError) as info:
+        load_problem(DATA / "arena2.map.scen", sample=0)
+    assert info.value.setting == "sample" and "--" not in str(info.value)
+    assert _as_options(info.value).startswith("--sample must be at least 1")
+    # an error without a setting, or one that does not start with it, is left as it is
+    assert _as_options(SettingError("runs must be at least 1")) == "runs must be at least 1"

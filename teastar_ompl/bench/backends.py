@@ -25,10 +25,10 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 from teastar_ompl.bench.experiment import (
-    ExperimentFailure,
     ExperimentResult,
     ExperimentTask,
     Outcome,
+    failure,
     run_experiment,
 )
 from teastar_ompl.bench.progress import Progress
@@ -41,14 +41,6 @@ DASK_CONNECT_TIMEOUT = "10s"
 #: Planners whose objects the OMPL 2.0.1 wheel never frees: with them in a set, even a serial
 #: run puts each experiment in a process of its own.
 LEAKING_PLANNERS = frozenset({"BITstar"})
-
-
-def failure(task: ExperimentTask, exc: BaseException | str) -> ExperimentFailure:
-    """An experiment that raised (or whose process died), in one line."""
-    if isinstance(exc, str):
-        return ExperimentFailure(task.case.name, exc)
-    first = (str(exc).splitlines() or [""])[0]
-    return ExperimentFailure(task.case.name, f"{type(exc).__name__}: {first}".rstrip(": "))
 
 
 # -- in this process -----------------------------------------------------------------------------
@@ -206,4 +198,4 @@ def execute(
     return _serial(tasks, grid_map, progress)
 
 
-__all__ = ["DASK_CONNECT_TIMEOUT", "LEAKING_PLANNERS", "execute", "failure"]
+__all__ = ["DASK_CONNECT_TIMEOUT", "LEAKING_PLANNERS", "execute"]

@@ -88,6 +88,14 @@ class ExperimentFailure:
 Outcome = ExperimentResult | ExperimentFailure
 
 
+def failure(task: ExperimentTask, exc: BaseException | str) -> ExperimentFailure:
+    """An experiment that raised (or whose process died), in one line."""
+    if isinstance(exc, str):
+        return ExperimentFailure(task.case.name, exc)
+    first = (str(exc).splitlines() or [""])[0]
+    return ExperimentFailure(task.case.name, f"{type(exc).__name__}: {first}".rstrip(": "))
+
+
 def experiment_seed(base_seed: int, case: str) -> int:
     """The seed of case ``case`` in a run with seed ``base_seed``: deterministic, 1 .. 2^31-1
     (OMPL takes 0 as "pick one")."""

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from teastar_ompl import bundled
+from teastar_ompl.bench.run_settings import RUNS, SAMPLE, TIME_LIMIT, checked
 from teastar_ompl.errors import BenchFileError, QueryError
 from teastar_ompl.files import read_toml
 from teastar_ompl.maps.grid_map import GridMap
@@ -38,9 +39,6 @@ from teastar_ompl.maps.scenarios import (
 from teastar_ompl.planning import query_cell
 from teastar_ompl.values import MAX_NAME, point, positive, safe_name, shown, text
 
-#: Defaults of a problem file's ``runs`` and ``time_limit`` (`run_settings` checks them).
-DEFAULT_RUNS = 10
-DEFAULT_TIME_LIMIT = 5.0
 _TOP_KEYS = {
     "name",
     "map",
@@ -96,8 +94,8 @@ class Problem:
     map_path: Path
     map_options: dict[str, Any]
     cases: tuple[Case, ...]
-    runs: int = DEFAULT_RUNS
-    time_limit: float = DEFAULT_TIME_LIMIT
+    runs: int = RUNS.default
+    time_limit: float = TIME_LIMIT.default
     length_unit: str = ""
     length_scale: float = 1.0
 
@@ -107,8 +105,6 @@ class Problem:
 
 
 def _toml_problem(path: Path) -> Problem:
-    from teastar_ompl.bench.run_settings import RUNS, TIME_LIMIT
-
     doc = read_toml(path, BenchFileError, _TOP_KEYS)
     if not isinstance(doc.get("map"), str):
         raise BenchFileError(f"{path}: missing 'map' (the map file, relative to this file)")
@@ -159,9 +155,9 @@ def _toml_problem(path: Path) -> Problem:
         map_path=map_path,
         map_options=dict(options),
         cases=tuple(cases),
-        runs=RUNS.parse(doc.get("runs", DEFAULT_RUNS), f"{where} runs", BenchFileError),
+        runs=RUNS.parse(doc.get("runs", RUNS.default), f"{where} runs", BenchFileError),
         time_limit=TIME_LIMIT.parse(
-            doc.get("time_limit", DEFAULT_TIME_LIMIT), f"{where} time_limit", BenchFileError
+            doc.get("time_limit", TIME_LIMIT.default), f"{where} time_limit", BenchFileError
         ),
         length_unit=text(str(doc.get("length_unit", "")), f"{where} length_unit", BenchFileError),
         length_scale=positive(
@@ -203,10 +199,8 @@ def load_problem(path: str | Path, sample: int | None = None, check: bool = True
     """Read a problem file (``.toml``) or a Moving AI ``.scen`` (``sample`` picks that many
     scenarios spread over its buckets). With ``check``, the map is loaded and every case's
     start and goal must be free cells on it. Errors are one line naming the file."""
-    from teastar_ompl.bench.run_settings import SAMPLE
-
     path = Path(path)
-    sample = SAMPLE.parse(sample, "--sample")
+    sample = checked(SAMPLE, sample)
     if path.suffix.lower() == ".scen":
         return _scen_problem(path, sample)
     if path.suffix.lower() != ".toml":

@@ -1,24 +1,17 @@
 """A benchmark run's settings, declared once (the ``teastar bench`` options and the problem
 files' ``runs`` and ``time_limit`` keys), with the limits that keep a run finite.
 
-A folder's settings (problem, planners, runs, time limit, seed) are fixed by its first run: a
-rerun that asks for other ones is refused rather than mixing them.
+`checked` raises a `SettingError` that names the setting (never a command-line flag: the
+``teastar`` command maps the name to its option).
 """
 
 from __future__ import annotations
 
-import secrets
-from dataclasses import asdict, dataclass
-from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from typing import Any
 
-from teastar_ompl.bench.folder import MANIFEST, read_manifest
-from teastar_ompl.errors import TeastarError
+from teastar_ompl.errors import SettingError
 from teastar_ompl.values import Setting
-
-if TYPE_CHECKING:  # the command line reads the declarations without loading the maps
-    from teastar_ompl.bench.planner_sets import PlannerSet
-    from teastar_ompl.bench.problems import Problem
 
 #: The longest time budget a run may have (one day): OMPL's clock overflows on absurd ones.
 MAX_TIME_LIMIT = 86400.0
@@ -55,6 +48,14 @@ SPACE = Setting(
 BENCH_OPTIONS = (RUNS, TIME_LIMIT, WORKERS, SEED, SAMPLE, SPACE)
 
 
+def checked(setting: Setting, value: Any) -> Any:
+    """``value`` parsed by ``setting``; a `SettingError` carrying the setting's name."""
+    try:
+        return setting.parse(value)
+    except SettingError as exc:
+        raise SettingError(str(exc), setting=setting.name) from None
+
+
 @dataclass(frozen=True)
 class BenchSettings:
     """A run's settings, as fixed by the folder's first run."""
@@ -64,58 +65,6 @@ class BenchSettings:
     seed: int
     space: str = SPACE.default
     memory_limit: float = DEFAULT_MEMORY_MB
-
-
-def config(problem: Problem, planner_set: PlannerSet, s: BenchSettings) -> dict[str, Any]:
-    """What ``run.json`` records of a run's settings (and a rerun must match)."""
-    return {
-        "problem": problem.name,
-        "map": problem.map_path.name,
-        "map_options": problem.map_options,
-        "planner_set": planner_set.name,
-        "planners": [asdict(spec) for spec in planner_set.planners],
-        "runs": s.runs,
-        "time_limit": s.time_limit,
-        "space": s.space,
-        "memory_limit": s.memory_limit,
-        "seed": s.seed,
-    }
-
-
-def resolve_settings(
-    out: Path,
-    problem: Problem,
-    planner_set: PlannerSet,
-    runs: int | None,
-    time_limit: float | None,
-    seed: int | None,
-    space: str | None = None,
-) -> tuple[BenchSettings, dict[str, Any] | None]:
-    """The settings of a run into ``out``: those asked for, else the folder's (a resume),
-    else the problem's defaults and a fresh random seed. Raises TeastarError (naming
-    ``run.json``) when the folder holds a run of another problem, planner set or settings."""
-    runs = RUNS.parse(runs, "--runs") if runs is not None else None
-    time_limit = TIME_LIMIT.parse(time_limit, "--time") if time_limit is not None else None
-    seed = SEED.parse(seed, "--seed")
-    manifest = read_manifest(out)
-    before = manifest["config"] if manifest else {}
-    settings = BenchSettings(
-        runs=runs if runs is not None else before.get("runs", problem.runs),
-        time_limit=float(
-            time_limit if time_limit is not None else before.get("time_limit", problem.time_limit)
-        ),
-        seed=seed if seed is not None else before.get("seed", secrets.randbits(31)),
-        space=SPACE.parse(space, "--space") if space else before.get("space", SPACE.default),
-    )
-    if manifest:
-        now = config(problem, planner_set, settings)
-        changed = [key for key in now if key in before and before[key] != now[key]]
-        if changed:
-            raise TeastarError(
-                f"{Path(out) / MANIFEST}: this folder holds a run with other settings "
-                f"({', '.join(changed)}); rerun with the same ones or choose another --out"
-            )
-    return settings, manifest
 
 
 __all__ = [
@@ -129,6 +78,5 @@ __all__ = [
     "TIME_LIMIT",
     "WORKERS",
     "BenchSettings",
-    "config",
-    "resolve_settings",
+    "checked",
 ]

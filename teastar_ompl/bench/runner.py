@@ -7,8 +7,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import secrets
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, TextIO
@@ -25,8 +26,16 @@ from teastar_ompl.bench.experiment import (
 from teastar_ompl.bench.planner_sets import PlannerSet
 from teastar_ompl.bench.problems import Problem
 from teastar_ompl.bench.progress import Progress
-from teastar_ompl.bench.run_settings import WORKERS, BenchSettings, config, resolve_settings
-from teastar_ompl.errors import TeastarError
+from teastar_ompl.bench.run_settings import (
+    RUNS,
+    SEED,
+    SPACE,
+    TIME_LIMIT,
+    WORKERS,
+    BenchSettings,
+    checked,
+)
+from teastar_ompl.errors import SettingError, TeastarError
 from teastar_ompl.files import output_path, write_text_atomically
 
 
@@ -82,9 +91,9 @@ def run_bench(
     An interrupted run (Ctrl-C, SIGTERM) keeps what finished; a rerun resumes.
     """
     t0 = time.perf_counter()
-    workers = WORKERS.parse(workers, "--workers")
+    workers = checked(WORKERS, workers)
     if scheduler and workers > 1:
-        raise TeastarError("choose --workers or --scheduler, not both")
+        raise SettingError("workers > 1 and a scheduler: choose one, not both", setting="workers")
     _check_cases(problem)
     out = Path(out)
     for name in (folder.MANIFEST, folder.PROGRESS, DB_NAME, "summary.csv", "summary.md"):
@@ -149,6 +158,59 @@ def run_bench(
     return outcome
 
 
+def config(problem: Problem, planner_set: PlannerSet, s: BenchSettings) -> dict[str, Any]:
+    """What ``run.json`` records of a run's settings (and a rerun must match)."""
+    return {
+        "problem": problem.name,
+        "map": problem.map_path.name,
+        "map_options": problem.map_options,
+        "planner_set": planner_set.name,
+        "planners": [asdict(spec) for spec in planner_set.planners],
+        "runs": s.runs,
+        "time_limit": s.time_limit,
+        "space": s.space,
+        "memory_limit": s.memory_limit,
+        "seed": s.seed,
+    }
+
+
+def resolve_settings(
+    out: Path,
+    problem: Problem,
+    planner_set: PlannerSet,
+    runs: int | None,
+    time_limit: float | None,
+    seed: int | None,
+    space: str | None = None,
+) -> tuple[BenchSettings, dict[str, Any] | None]:
+    """The settings of a run into ``out``: those asked for, else the folder's (a resume),
+    else the problem's defaults and a fresh random seed. A folder's settings are fixed by its
+    first run: TeastarError (naming ``run.json``) when the folder holds a run of another
+    problem, planner set or settings, rather than mixing them."""
+    runs = checked(RUNS, runs) if runs is not None else None
+    time_limit = checked(TIME_LIMIT, time_limit) if time_limit is not None else None
+    seed = checked(SEED, seed)
+    manifest = folder.read_manifest(out)
+    before = manifest["config"] if manifest else {}
+    settings = BenchSettings(
+        runs=runs if runs is not None else before.get("runs", problem.runs),
+        time_limit=float(
+            time_limit if time_limit is not None else before.get("time_limit", problem.time_limit)
+        ),
+        seed=seed if seed is not None else before.get("seed", secrets.randbits(31)),
+        space=checked(SPACE, space) if space else before.get("space", SPACE.default),
+    )
+    if manifest:
+        now = config(problem, planner_set, settings)
+        changed = [key for key in now if key in before and before[key] != now[key]]
+        if changed:
+            raise TeastarError(
+                f"{Path(out) / folder.MANIFEST}: this folder holds a run with other settings "
+                f"({', '.join(changed)}); rerun with the same ones or choose another output folder"
+            )
+    return settings, manifest
+
+
 def _tasks(
     problem: Problem,
     planner_set: PlannerSet,
@@ -203,4 +265,4 @@ def _store(
     }
 
 
-__all__ = ["BenchOutcome", "run_bench"]
+__all__ = ["BenchOutcome", "config", "resolve_settings", "run_bench"]

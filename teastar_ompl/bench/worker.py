@@ -35,8 +35,7 @@ def main(wid: int, parent: int, inbox: Any, results: Any, max_tasks: int) -> Non
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides about Ctrl-C
     import ompl.util as ou
 
-    from teastar_ompl.bench.backends import failure
-    from teastar_ompl.bench.experiment import run_experiment
+    from teastar_ompl.bench.experiment import failure, run_experiment
 
     grid_map, log_level = inbox.get()
     ou.setLogLevel(log_level)  # as the parent's: a spawned process starts afresh
