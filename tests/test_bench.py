@@ -6,9 +6,13 @@ Real OMPL, SQLite and files, on a 24 x 24 map with 2-3 runs of at most half a se
 
 from __future__ import annotations
 
+import csv
+import itertools
 import json
+import math
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -18,7 +22,12 @@ from conftest import DATA, ROOT, rows
 
 from teastar_ompl.bench.backends import execute
 from teastar_ompl.bench.database import grid_planners, read_runs
-from teastar_ompl.bench.experiment import ExperimentFailure, ExperimentTask, experiment_seed
+from teastar_ompl.bench.experiment import (
+    ExperimentFailure,
+    ExperimentTask,
+    experiment_seed,
+    pose_measures,
+)
 from teastar_ompl.bench.folder import read_manifest
 from teastar_ompl.bench.planner_sets import PlannerSpec, load_planner_set
 from teastar_ompl.bench.problems import load_problem
@@ -636,3 +645,65 @@ def test_read_runs_reports_statuses(serial: Path) -> None:
     runs = read_runs(serial / "benchmark.db")
     assert {r.status for r in runs} == {"Exact solution"}
     assert [r.planner for r in runs[:2]] == ["TEAstar", "TEAstar"]
+
+
+# -- SE2: lengths in world units, turning apart ----------------------------------------------------
+SE2_RUNS = (
+    "SELECT experiments.name, plannerConfigs.name, runs.solved, runs.solution_length, "
+    "runs.path_xy_length, runs.path_turning, runs.grid_path_length FROM runs "
+    "JOIN experiments ON runs.experimentid = experiments.id "
+    "JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id ORDER BY runs.id"
+)
+
+
+def test_se2_summary_gives_xy_length_and_turning_apart(
+    files: tuple[Path, Path], tmp_path: Path
+) -> None:
+    """Every solved run of every planner has its x-y length and turning, which make up OMPL's
+    SE2 length (weight 0.5 on the heading); the summary and plots use them, and OMPL's SE2
+    length keeps its own column."""
+    problem, planners = files
+    out = tmp_path / "out"
+    argv = ["bench", problem, "--planners", planners, "--out", out, "--seed", "5"]
+    assert main([str(a) for a in [*argv, "--space", "se2", "--runs", "2"]]) == 0
+    runs = rows(out / "benchmark.db", SE2_RUNS)
+    assert {name for _, name, *_ in runs} == {f"geometric_{label}" for label in LABELS}
+    for case, name, solved, ompl_length, xy_length, turning, _ in runs:
+        assert solved, (case, name)
+        # OMPL logs its length to 6 digits
+        assert ompl_length == pytest.approx(xy_length + 0.5 * turning, rel=1e-5)
+    # the query goes round a block: the grid path turns, and OMPL's length counts it
+    assert all(turning > 0.5 for *_, turning, grid in runs if grid is not None)
+
+    table = list(csv.DictReader((out / "summary.csv").open()))
+    for row in table:
+        mine = [r for r in runs if r[:2] == (row["case"], f"geometric_{row['planner']}")]
+        xy = statistics.median(r[4] for r in mine)
+        assert float(row["xy_length_median"]) == pytest.approx(xy)
+        assert float(row["turning_median_rad"]) == pytest.approx(
+            statistics.median(r[5] for r in mine)
+        )
+        assert float(row["length_median"]) == pytest.approx(statistics.median(r[3] for r in mine))
+    grid = {
+        row["case"]: float(row["xy_length_median"])
+        for row in table
+        if row["planner"] == "GridAstar"
+    }
+    for row in table:
+        expected = 100 * (float(row["xy_length_median"]) - grid[row["case"]]) / grid[row["case"]]
+        assert float(row["length_change_pct"]) == pytest.approx(expected, abs=1e-9)
+    md = (out / "summary.md").read_text()
+    for head in ("Length median (world units, x-y)", "Turning median (rad)", "OMPL SE2 length"):
+        assert head in md
+    assert (out / "plots" / "turning.png").stat().st_size > 5000
+    kept = json.loads((out / "logs" / "across.paths.json").read_text())
+    for entry in kept.values():
+        assert entry["length"] == pytest.approx(entry["xy_length"] + 0.5 * entry["turning"])
+        driven = sum(math.dist(p, q) for p, q in itertools.pairwise(entry["path"]))
+        assert entry["xy_length"] == pytest.approx(driven, rel=1e-12)
+
+
+def test_turning_goes_the_shorter_way_round() -> None:
+    # from 3 rad to -3 rad is 2 pi - 6 rad through pi, as OMPL's SO2 interpolates it
+    length, turning = pose_measures([(0.0, 0.0, 3.0), (3.0, 4.0, -3.0), (3.0, 4.0, -2.0)])
+    assert length == 5.0 and turning == pytest.approx(2 * math.pi - 6 + 1)

@@ -61,6 +61,9 @@ class RunRow:
     time: float
     length: float | None
     solve_time: float | None = None  # the planner's own work (see `experiment`); None if unknown
+    # SE2 runs' exact solutions (see `experiment`): the distance driven, the turning in radians
+    xy_length: float | None = None
+    turning: float | None = None
 
 
 def _connect(db: Path) -> contextlib.closing[sqlite3.Connection]:
@@ -74,7 +77,7 @@ def read_runs(db: Path) -> list[RunRow]:
     (``Exact solution``, ``Crash``, ...)."""
     sql = """
         SELECT experiments.name, plannerConfigs.name, COALESCE(enums.description, runs.status),
-               runs.solved, runs.time, {length}, {solve_time}
+               runs.solved, runs.time, {length}, {solve_time}, {xy_length}, {turning}
         FROM runs
         JOIN experiments ON runs.experimentid = experiments.id
         JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id
@@ -84,9 +87,16 @@ def read_runs(db: Path) -> list[RunRow]:
     with _connect(db) as conn:
         columns = {r[1] for r in conn.execute("PRAGMA table_info(runs)")}
         # OMPL logs no solution length when no run of the experiment found a path
-        length = "runs.solution_length" if "solution_length" in columns else "NULL"
-        solve_time = "runs.solve_time" if "solve_time" in columns else "NULL"
-        rows = conn.execute(sql.format(length=length, solve_time=solve_time)).fetchall()
+        picked = {
+            name: f"runs.{column}" if column in columns else "NULL"
+            for name, column in (
+                ("length", "solution_length"),
+                ("solve_time", "solve_time"),
+                ("xy_length", "path_xy_length"),
+                ("turning", "path_turning"),
+            )
+        }
+        rows = conn.execute(sql.format(**picked)).fetchall()
     return [
         RunRow(
             experiment=exp,
@@ -95,10 +105,22 @@ def read_runs(db: Path) -> list[RunRow]:
             solved=bool(solved),
             time=float(time),
             length=float(length) if solved and length is not None else None,
-            solve_time=float(own) if own not in (None, "") else None,
+            solve_time=_real(own),
+            xy_length=_real(xy_length),
+            turning=_real(turning),
         )
-        for exp, name, status, solved, time, length, own in rows
+        for exp, name, status, solved, time, length, own, xy_length, turning in rows
     ]
+
+
+def _real(value: object) -> float | None:
+    """A REAL run property, None where the run has none (NULL or an empty log value)."""
+    return None if value in (None, "") else float(value)  # type: ignore[arg-type]
+
+
+def is_se2(runs: Sequence[RunRow]) -> bool:
+    """Whether ``runs`` carry SE2 measures (x-y length, turning): runs on SE2."""
+    return any(r.xy_length is not None for r in runs)
 
 
 def grid_planners(db: Path) -> list[str]:
@@ -120,6 +142,7 @@ __all__ = [
     "RunRow",
     "build_database",
     "grid_planners",
+    "is_se2",
     "planner_label",
     "read_runs",
 ]

@@ -11,7 +11,10 @@ same random numbers on every rerun (their results still depend on timing, as any
 sampling planner's do). The seed is an experiment parameter (``experiment_seed``).
 
 Paths: OMPL logs keep no paths, so a post-run event copies each exact solution's waypoints;
-per planner the run of median length is kept for the pictures.
+per planner the run of median length is kept for the pictures. On SE2 it also measures each
+exact solution's x-y length and turning (`pose_measures`), which reach the log as the run
+properties ``path xy length REAL`` and ``path turning REAL``: OMPL's SE2 length adds half a
+unit per radian of turning to the distance driven, so it is neither a length nor an angle.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from __future__ import annotations
 import contextlib
 import gc
 import hashlib
+import itertools
 import math
 import os
 import socket
@@ -173,32 +177,56 @@ def _peak_memory_mb() -> float:
 
 
 SOLVE_TIME = "solve time REAL"
+XY_LENGTH = "path xy length REAL"
+TURNING = "path turning REAL"
 
 
-def _record_solve_times(
+def pose_measures(poses: Sequence[Sequence[float]]) -> tuple[float, float]:
+    """(x-y length, turning) of a path of (x, y, yaw) poses: the distance its position moves,
+    and the sum of its heading changes' absolute values in radians, each the shorter way
+    round as OMPL's SO2 interpolates it."""
+    length = turning = 0.0
+    for (x0, y0, a0), (x1, y1, a1) in itertools.pairwise(poses):
+        length += math.hypot(x1 - x0, y1 - y0)
+        turning += abs(math.remainder(a1 - a0, math.tau))
+    return length, turning
+
+
+def _add_run_properties(bench: Any, properties: Sequence[Sequence[dict[str, str]]]) -> None:
+    """Add ``properties[i][j]`` to run j of planner i in ``bench``'s recorded results (the
+    post-run event's writes are lost: it gets a copy of the run)."""
+    experiment = bench.getRecordedExperimentData()
+    recorded = experiment.planners
+    for entry, planner_properties in zip(recorded, properties, strict=True):
+        runs = entry.runs
+        for run, values in zip(runs, planner_properties, strict=True):
+            for key, value in values.items():
+                run[key] = value
+        entry.runs = runs
+    experiment.planners = recorded
+
+
+def _solve_times(
     bench: Any, planners: Sequence[Any], spans: Sequence[Sequence[float | None]]
-) -> None:
+) -> list[list[dict[str, str]]]:
     """Each run's ``solve time REAL``: the planner's own work, without OMPL's thread artifact
     (the benchmark's ``time`` includes up to a millisecond of waiting for its termination
     condition's thread). Ours measure their whole ``solve`` call inside it; OMPL's planners
     are timed from the first to the last validity or motion check of the run, which our
     pixel validators stamp (a run without any check gets no value)."""
-    experiment = bench.getRecordedExperimentData()
-    recorded = experiment.planners
+    recorded = bench.getRecordedExperimentData().planners
+    properties = []
     for entry, planner, planner_spans in zip(recorded, planners, spans, strict=True):
-        runs = entry.runs
-        for run, span in zip(runs, planner_spans, strict=True):
-            own = (
-                run.to_dict().get("grid solve time REAL")
-                if hasattr(planner, "run_records")
-                else None
-            )
+        ours = hasattr(planner, "run_records")
+        planner_properties = []
+        for run, span in zip(entry.runs, planner_spans, strict=True):
+            own = run.to_dict().get("grid solve time REAL") if ours else None
             if own is not None:
-                run[SOLVE_TIME] = own
-            elif span is not None:
-                run[SOLVE_TIME] = repr(span)
-        entry.runs = runs
-    experiment.planners = recorded
+                planner_properties.append({SOLVE_TIME: own})
+            else:
+                planner_properties.append({} if span is None else {SOLVE_TIME: repr(span)})
+        properties.append(planner_properties)
+    return properties
 
 
 def _label_planners(bench: Any, labels: Sequence[str]) -> None:
@@ -257,6 +285,8 @@ def run_experiment(
         labels = [spec.label for spec in task.planners]
         solved: dict[str, list[dict[str, Any]]] = {label: [] for label in labels}
         spans: dict[str, list[float | None]] = {label: [] for label in labels}
+        # per planner and run, the SE2 measures of an exact solution (empty otherwise)
+        measured: dict[str, list[dict[str, str]]] = {label: [] for label in labels}
         done = [0]
 
         def pre_run(_planner: Any) -> None:
@@ -268,14 +298,22 @@ def run_experiment(
             label, run = labels[done[0] // task.runs], done[0] % task.runs
             done[0] += 1
             spans[label].append(clock.span())
+            measured[label].append({})
             try:  # nothing may escape into OMPL's C++ loop
                 pdef = planner.getProblemDefinition()
                 if pdef is not None and pdef.hasExactSolution():
                     path = pdef.getSolutionPath()
-                    points = [list(plane.xy(s)) for s in path.getStates()]
-                    solved[label].append(
-                        {"run": run, "length": float(path.length()), "path": points}
-                    )
+                    poses = [plane.pose(s) for s in path.getStates()]
+                    kept = {
+                        "run": run,
+                        "length": float(path.length()),
+                        "path": [[x, y] for x, y, _ in poses],
+                    }
+                    if plane.se2:
+                        xy_length, turning = pose_measures(poses)
+                        kept |= {"xy_length": xy_length, "turning": turning}
+                        measured[label][-1] = {XY_LENGTH: repr(xy_length), TURNING: repr(turning)}
+                    solved[label].append(kept)
                 if on_run is not None:
                     on_run()
             except Exception as exc:
@@ -291,7 +329,11 @@ def run_experiment(
         bench.benchmark(request)
         watch_checks(si, None)
         record_extras(bench, planners)
-        _record_solve_times(bench, planners, [spans[label] for label in labels])
+        properties = _solve_times(bench, planners, [spans[label] for label in labels])
+        for planner_properties, label in zip(properties, labels, strict=True):
+            for values, extra in zip(planner_properties, measured[label], strict=True):
+                values |= extra
+        _add_run_properties(bench, properties)
         _label_planners(bench, labels)
         with tempfile.TemporaryDirectory(prefix="teastar-bench-") as tmp:
             log = Path(tmp) / "experiment.log"

@@ -1,6 +1,7 @@
 """Benchmark figures in ``DIR/plots/``: box plots of solve time (``time.png``), OMPL's time
 (``ompl-time.png``) and path length per case, success rates, and per case each planner's
-median-length path over the map.
+median-length path over the map. On SE2 the length is the x-y distance driven, and
+``turning.png`` shows the turning in radians (OMPL's SE2 length mixes the two, see `summary`).
 
 The paths are the benchmark's own: `experiment.run_experiment` copies each exact solution in a
 post-run event and keeps, per planner, the run of median length (``logs/<case>.paths.json``);
@@ -18,7 +19,7 @@ from matplotlib import ticker
 from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 
-from teastar_ompl.bench.database import RunRow, read_runs
+from teastar_ompl.bench.database import RunRow, is_se2, read_runs
 from teastar_ompl.bench.folder import log_name, read_paths
 from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.plotting import path_colors, save_figure
@@ -53,7 +54,7 @@ def box_plots(
 ) -> Path:
     """One panel per case with a box per planner: ``metric`` ``"solve_time"`` (the planner's
     own work) or ``"time"`` (OMPL's Benchmark measure), over all runs on a log scale, or
-    ``"length"`` (solved runs)."""
+    ``"length"`` (OMPL's), ``"xy_length"`` or ``"turning"`` (radians) over solved runs."""
     cases, planners = _order(runs)
     colors = _colors(planners)
     ncols = min(_COLUMNS, len(cases))
@@ -68,8 +69,11 @@ def box_plots(
                 values = [r.solve_time for r in group if r.solve_time is not None]
             elif metric == "time":
                 values = [r.time for r in group]
+            elif metric == "turning":
+                values = [r.turning for r in group if r.turning is not None]
             else:
-                values = [r.length * length_scale for r in group if r.length is not None]
+                picked = (r.xy_length if metric == "xy_length" else r.length for r in group)
+                values = [v * length_scale for v in picked if v is not None]
             data.append(values if values else [np.nan])
             labels.append(p)
         parts = ax.boxplot(data, patch_artist=True, widths=0.6)
@@ -89,6 +93,8 @@ def box_plots(
     what = {
         "solve_time": "solve time (s), the planner's own work",
         "time": "OMPL's time (s), with its termination-condition thread",
+        "xy_length": f"path length ({unit or 'world units'}, x-y)",
+        "turning": "turning (rad)",
     }.get(metric, f"path length ({unit or 'world units'})")
     fig.suptitle(f"{what} per case", fontsize=10)
     fig.tight_layout()
@@ -139,7 +145,8 @@ def path_pictures(
         for p in planners:
             times = [r.time for r in runs if r.experiment == case and r.planner == p]
             if p in kept:
-                length = kept[p]["length"] * length_scale
+                # on SE2 the distance driven: OMPL's length there adds the turning
+                length = kept[p].get("xy_length", kept[p]["length"]) * length_scale
                 labels.append(f"{p}: length {length:.4g}, median time {np.median(times):.3g} s")
             else:
                 labels.append(f"{p}: no path")
@@ -167,10 +174,13 @@ def draw_plots(
     when ``grid_map`` is given."""
     runs = read_runs(db)
     out = bench_dir / "plots"
+    se2 = is_se2(runs)
+    length = "xy_length" if se2 else "length"
     written = [
         box_plots(runs, "solve_time", out / "time.png"),
         box_plots(runs, "time", out / "ompl-time.png"),
-        box_plots(runs, "length", out / "length.png", length_scale=length_scale, unit=unit),
+        box_plots(runs, length, out / "length.png", length_scale=length_scale, unit=unit),
+        *([box_plots(runs, "turning", out / "turning.png")] if se2 else []),
         success_plot(runs, out / "success.png"),
     ]
     if grid_map is not None:

@@ -11,6 +11,12 @@ of the baseline's: ``solve_time_change_pct`` -94.6 means 94.6 % less time than t
 and ``length_change_pct`` +3.9 a path 3.9 % longer. The baseline is GridAstar unless one is
 named; without GridAstar among the planners, it is the set's first grid planner, and the
 summary says so.
+
+On SE2 (``teastar bench --space se2``) OMPL's path length is its SE2 distance, x-y distance
+plus half a unit per radian of turning. There the summary gives the x-y length
+(``xy_length_*``, in the length unit) and the turning (``turning_*_rad``) apart, and the
+length change is of x-y lengths; OMPL's SE2 length stays in ``length_*``, and in summary.md
+as "OMPL SE2 length median".
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from teastar_ompl.bench.database import RunRow, grid_planners, read_runs
+from teastar_ompl.bench.database import RunRow, grid_planners, is_se2, read_runs
 from teastar_ompl.bench.tables import markdown_table
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.files import write_text_atomically
@@ -43,6 +49,12 @@ COLUMNS = (
     "length_median",
     "length_q1",
     "length_q3",
+    "xy_length_median",
+    "xy_length_q1",
+    "xy_length_q3",
+    "turning_median_rad",
+    "turning_q1_rad",
+    "turning_q3_rad",
     "solve_time_change_pct",
     "time_change_pct",
     "length_change_pct",
@@ -73,38 +85,42 @@ def summarize(
     groups: dict[tuple[str, str], list[RunRow]] = {}
     for run in runs:
         groups.setdefault((run.experiment, run.planner), []).append(run)
+    se2 = is_se2(runs)
     rows = []
     for (case, planner), group in groups.items():
-        times = quartiles([r.time for r in group])
-        own = quartiles([r.solve_time for r in group if r.solve_time is not None])
-        lengths = quartiles([r.length * length_scale for r in group if r.length is not None])
-        rows.append(
-            {
-                "case": case,
-                "planner": planner,
-                "runs": len(group),
-                "solved": sum(r.solved for r in group),
-                "crashed": sum(r.status == "Crash" for r in group),
-                "solve_time_median_s": own[1] if own else None,
-                "solve_time_q1_s": own[0] if own else None,
-                "solve_time_q3_s": own[2] if own else None,
-                "time_median_s": times[1] if times else None,
-                "time_q1_s": times[0] if times else None,
-                "time_q3_s": times[2] if times else None,
-                "length_median": lengths[1] if lengths else None,
-                "length_q1": lengths[0] if lengths else None,
-                "length_q3": lengths[2] if lengths else None,
-            }
-        )
+        row: dict[str, Any] = {
+            "case": case,
+            "planner": planner,
+            "runs": len(group),
+            "solved": sum(r.solved for r in group),
+            "crashed": sum(r.status == "Crash" for r in group),
+        }
+        scaled = [
+            ("solve_time", "_s", [r.solve_time for r in group]),
+            ("time", "_s", [r.time for r in group]),
+            ("length", "", [_scaled(r.length, length_scale) for r in group]),
+            ("xy_length", "", [_scaled(r.xy_length, length_scale) for r in group]),
+            ("turning", "_rad", [r.turning for r in group]),
+        ]
+        for name, unit, values in scaled:
+            q = quartiles([v for v in values if v is not None])
+            for i, stat in enumerate(("q1", "median", "q3")):
+                row[f"{name}_{stat}{unit}"] = q[i] if q else None
+        rows.append(row)
     base = {row["case"]: row for row in rows if row["planner"] == baseline}
+    compared = "xy_length_median" if se2 else "length_median"
     for row in rows:
         ref = base.get(row["case"], {})
         row["solve_time_change_pct"] = _change(
             row["solve_time_median_s"], ref.get("solve_time_median_s")
         )
         row["time_change_pct"] = _change(row["time_median_s"], ref.get("time_median_s"))
-        row["length_change_pct"] = _change(row["length_median"], ref.get("length_median"))
+        row["length_change_pct"] = _change(row[compared], ref.get(compared))
     return rows
+
+
+def _scaled(value: float | None, scale: float) -> float | None:
+    return None if value is None else value * scale
 
 
 def _csv(rows: Sequence[dict[str, Any]]) -> str:
@@ -129,9 +145,25 @@ def _iqr(row: dict[str, Any], q1: str, q3: str) -> str:
 
 
 def _markdown(
-    rows: Sequence[dict[str, Any]], baseline: str, title: str, unit: str, notes: Sequence[str]
+    rows: Sequence[dict[str, Any]],
+    baseline: str,
+    title: str,
+    unit: str,
+    notes: Sequence[str],
+    se2: bool = False,
 ) -> str:
     unit = unit or "world units"
+    length_head = [f"Length median ({unit}, x-y)" if se2 else f"Length median ({unit})"]
+    length_head += ["Length IQR"]
+    if se2:
+        length_head += ["Turning median (rad)", "Turning IQR (rad)", "OMPL SE2 length median"]
+        notes = [
+            *notes,
+            "SE2: length is the distance driven (x, y only) and turning the heading change in "
+            "radians; OMPL's SE2 length adds half a unit per radian of turning to the x-y "
+            "length. The length change is of x-y lengths.",
+            "",
+        ]
     head = [
         "Case",
         "Planner",
@@ -139,8 +171,7 @@ def _markdown(
         "Solve time median (s)",
         "Solve time IQR (s)",
         "OMPL time median (s)",
-        f"Length median ({unit})",
-        "Length IQR",
+        *length_head,
         f"% solve time vs {baseline}",
         f"% length vs {baseline}",
     ]
@@ -168,8 +199,17 @@ def _markdown(
                 _num(r["solve_time_median_s"]),
                 _iqr(r, "solve_time_q1_s", "solve_time_q3_s"),
                 _num(r["time_median_s"]),
-                _num(r["length_median"], 6),
-                _iqr(r, "length_q1", "length_q3"),
+                *(
+                    [
+                        _num(r["xy_length_median"], 6),
+                        _iqr(r, "xy_length_q1", "xy_length_q3"),
+                        _num(r["turning_median_rad"]),
+                        _iqr(r, "turning_q1_rad", "turning_q3_rad"),
+                        _num(r["length_median"], 6),
+                    ]
+                    if se2
+                    else [_num(r["length_median"], 6), _iqr(r, "length_q1", "length_q3")]
+                ),
                 _pct(r["solve_time_change_pct"]),
                 _pct(r["length_change_pct"]),
             ]
@@ -219,7 +259,7 @@ def write_summary(
     notes = [note, ""] if note else []
     text_csv = _csv(rows)
     shown = chosen or baseline or DEFAULT_BASELINE
-    text_md = _markdown(rows, shown, title, length_unit, notes)
+    text_md = _markdown(rows, shown, title, length_unit, notes, is_se2(runs))
     csv_path = write_text_atomically(out / "summary.csv", text_csv)
     md_path = write_text_atomically(out / "summary.md", text_md)
     return csv_path, md_path, rows
