@@ -1,8 +1,8 @@
 """The ``teastar`` command.
 
-Bad input is one line on stderr and exit code 2; "no path" is an answer (exit code 1). Each
-command imports only what it uses: ``--help`` loads no numeric library, ``plan`` and ``scen``
-never load OMPL, and no command loads matplotlib unless it draws.
+Bad input is one line on stderr; "no path" is an answer; each outcome has its own exit code
+(`EXIT_CODES`). Each command imports only what it uses: ``--help`` loads no numeric library,
+``plan`` and ``scen`` never load OMPL, and no command loads matplotlib unless it draws.
 """
 
 from __future__ import annotations
@@ -24,8 +24,19 @@ from teastar_ompl.maps.options import MAP_OPTIONS
 from teastar_ompl.search.settings import ALL_SETTINGS, KERNEL_SETTINGS, KERNELS
 from teastar_ompl.values import Setting, add_options, given_options
 
-EXIT_OK, EXIT_NO_PATH, EXIT_BAD_INPUT = 0, 1, 2
-EXIT_PARTIAL = 1  # teastar bench: some experiments failed; the results are there, incomplete
+EXIT_OK = 0
+EXIT_NO_PATH = 1  # plan: the goal is unreachable; scen: some scenario has no path
+EXIT_BAD_INPUT = 2  # a file, map, query or option that cannot be used
+EXIT_PARTIAL = 3  # bench: some experiments failed or none finished; the others are kept
+EXIT_INTERRUPTED = 130  # Ctrl-C or SIGTERM (128 + SIGINT, as shells report it)
+#: What each exit code means, for ``--help`` (and the README says the same).
+EXIT_CODES = (
+    (EXIT_OK, "done"),
+    (EXIT_NO_PATH, "no path (plan; scen: some scenario)"),
+    (EXIT_BAD_INPUT, "bad input, one line on stderr"),
+    (EXIT_PARTIAL, "bench: some experiments failed (the rest are kept)"),
+    (EXIT_INTERRUPTED, "interrupted"),
+)
 #: Picture formats ``--plot`` writes, by the file's extension (matplotlib's writers).
 PLOT_FORMATS = ("png", "jpg", "jpeg", "svg", "pdf", "webp", "tif", "tiff", "eps")
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
@@ -461,7 +472,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     problems, planner_sets = (", ".join(bundled_names(kind)) for kind in ("maps", "planners"))
 
-    parser = _Parser(prog="teastar", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="teastar",
+        description=__doc__.splitlines()[0],
+        epilog="exit codes: " + "; ".join(f"{code} {what}" for code, what in EXIT_CODES),
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("plan", help="plan one query on a map")
@@ -594,7 +609,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(f"teastar {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 def run() -> None:

@@ -1,4 +1,5 @@
-"""The ``teastar`` command: plan, scen, and its answers to bad input (one line, exit code 2)."""
+"""The ``teastar`` command: plan, scen, its answers to bad input (one line, exit code 2), and
+its exit codes."""
 
 from __future__ import annotations
 
@@ -74,7 +75,13 @@ def test_plan_teastar_reports_its_switching_point(capsys) -> None:
     sx, sy = record["switch"]
     assert record["straight_length"] == pytest.approx(math.dist((11.5, 101.5), (sx, sy)))
     assert record["path"][1] == [sx, sy]
-    assert set(record["phase_times"]) == {"proximity", "projection", "collision", "astar"}
+    assert set(record["phase_times"]) == {
+        "proximity",
+        "projection",
+        "collision",
+        "astar",
+        "shorten",
+    }
 
 
 def test_plan_text_output(capsys) -> None:
@@ -365,3 +372,56 @@ def test_bench_prints_only_what_was_asked(tmp_path: Path) -> None:
     )
     assert done.returncode == 0 and done.stderr == "", done.stderr[-2000:]
     assert len(done.stdout.splitlines()) == 2, done.stdout
+
+
+# -- exit codes -----------------------------------------------------------------------------------
+def test_exit_codes_are_distinct_and_documented() -> None:
+    from teastar_ompl import cli
+
+    codes = [code for code, _ in cli.EXIT_CODES]
+    assert codes == [cli.EXIT_OK, cli.EXIT_NO_PATH, cli.EXIT_BAD_INPUT, cli.EXIT_PARTIAL, 130]
+    assert len(set(codes)) == len(codes)
+    epilog = cli.build_parser().epilog
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    exits = readme[readme.index("Exit codes") :]
+    for code, what in cli.EXIT_CODES:
+        assert f"{code} {what}" in epilog
+        assert re.search(rf"\b{code} [a-z`]", exits), code
+
+
+def test_exit_code_of_an_interrupted_command(capsys, monkeypatch) -> None:
+    from teastar_ompl import cli, planning
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(planning, "plan", interrupted)
+    code, _, err = run(capsys, "plan", "paper-arena", "--start", "5,5", "--goal", "90,90")
+    assert code == cli.EXIT_INTERRUPTED == 130 and err == "teastar plan: interrupted\n"
+
+
+def test_exit_code_of_a_partial_benchmark(capsys, tmp_path: Path, monkeypatch) -> None:
+    """One experiment of two fails: the other's results are written, the code says partial."""
+    from teastar_ompl import cli
+    from teastar_ompl.bench import backends
+
+    (tmp_path / "open.map").write_text("type octile\nheight 8\nwidth 8\nmap\n" + "........\n" * 8)
+    (tmp_path / "p.toml").write_text(
+        'map = "open.map"\nruns = 1\ntime_limit = 0.5\n'
+        "[cases.fine]\nstart = [0.5, 0.5]\ngoal = [7.5, 7.5]\n"
+        "[cases.broken]\nstart = [0.5, 7.5]\ngoal = [7.5, 0.5]\n"
+    )
+    (tmp_path / "s.toml").write_text('[planners.GridAstar]\ntype = "GridAstar"\n')
+    real = backends.run_experiment
+
+    def failing(task, *args, **kwargs):
+        if task.case.name == "broken":
+            raise RuntimeError("disk on fire")
+        return real(task, *args, **kwargs)
+
+    monkeypatch.setattr(backends, "run_experiment", failing)
+    argv = ["bench", tmp_path / "p.toml", "--planners", tmp_path / "s.toml"]
+    code, out, err = run(capsys, *argv, "--out", tmp_path / "o", "--quiet", "--no-plots")
+    assert code == cli.EXIT_PARTIAL == 3, (out, err)
+    assert "experiment 'broken' failed: RuntimeError: disk on fire" in err
+    assert (tmp_path / "o" / "benchmark.db").is_file() and "1 failed" in out
