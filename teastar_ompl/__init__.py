@@ -7,7 +7,8 @@ from typing import Any
 __version__ = "0.1.0"
 
 # The OMPL side, loaded on first use (PEP 562) so `import teastar_ompl` does not import OMPL.
-_OMPL_EXPORTS = ("GridAstar", "GridJPS", "TEAstar", "make_setup", "set_query")
+_OMPL_EXPORTS = ("GridAstar", "GridJPS", "GridThetaStar", "TEAstar", "make_setup", "set_query")
+__all__ = ["__version__", *_OMPL_EXPORTS]
 
 
 def __getattr__(name: str) -> Any:

@@ -337,18 +337,23 @@ def _cmd_scen(args: argparse.Namespace) -> int:
             "p99_length_ratio",
             "worst_length_ratio",
             "beyond_length_bound",
+            "mean_raw_length_ratio",
+            "fell_back",
             "search_time_s",
+            "shorten_time_s",
             "expansions",
             "ns_per_expansion",
         ):
+            if key not in summary:  # the shortening's and the bound's keys
+                continue
             value = summary[key]
             if key == "beyond_length_bound":
                 value = f"{value} (longer than the optimum by more than {bound:g} %)"
-            print(f"{key:19} {value:.6g}" if isinstance(value, float) else f"{key:19} {value}")
+            print(f"{key:21} {value:.6g}" if isinstance(value, float) else f"{key:21} {value}")
         if summary["shorter"]:
             print(
-                "(shorter than the optimum: TEA*'s first segment is any-angle, while the "
-                "file's optimum is an 8-connected path)"
+                "(shorter than the optimum: any-angle segments (TEA*'s first, Theta*'s, "
+                "shortened paths') against the file's 8-connected optimum)"
             )
     return EXIT_OK if summary["solved"] == summary["scenarios"] else EXIT_NO_PATH
 
@@ -623,6 +628,22 @@ def run() -> None:
         sys.stderr.flush()
         os._exit(code)
     sys.exit(code)
+
+
+__all__ = [
+    "EXIT_BAD_INPUT",
+    "EXIT_CODES",
+    "EXIT_INTERRUPTED",
+    "EXIT_NO_PATH",
+    "EXIT_OK",
+    "EXIT_PARTIAL",
+    "LENGTH_BOUND",
+    "PLOT_FORMATS",
+    "build_parser",
+    "join_point_arguments",
+    "main",
+    "run",
+]
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -53,22 +53,30 @@ class ScenarioRuns:
     def summary(self, length_bound_pct: float | None = None) -> dict[str, Any]:
         """Counts, the length ratio against the file's optimum (mean, 99th percentile and
         worst, over the solved scenarios with a nonzero optimum) and the kernels' total time
-        and expansions; with ``length_bound_pct``, also how many paths are longer than the
-        optimum by more than that many percent (``beyond_length_bound``)."""
+        and expansions; with ``shorten``, the mean ratio before shortening
+        (``mean_raw_length_ratio``) and the shortening's total time (``shorten_time_s``, part
+        of ``search_time_s``); for bounded TEA*, how many queries fell back to a search from
+        the start (``fell_back``); with ``length_bound_pct``, also how many paths are longer
+        than the optimum by more than that many percent (``beyond_length_bound``)."""
         found, lengths, optimum = self.batch.found, self.batch.lengths, self.optimal_lengths
         mismatched = found & ~self.optimal
         rated = found & (optimum > 0)
         ratios = lengths[rated] / optimum[rated]
         time_s = float(self.batch.times_s.sum())
         expansions = int(self.batch.expansions.sum())
-        bound: dict[str, Any] = {}
+        extra: dict[str, Any] = {}
+        batch = self.batch
         if length_bound_pct is not None:
             # within the files' print tolerance of the bound counts as on it
             limit = (1.0 + length_bound_pct / 100.0) * (1.0 + LENGTH_RTOL)
-            bound = {
-                "length_bound_pct": length_bound_pct,
-                "beyond_length_bound": int((ratios > limit).sum()),
-            }
+            extra["length_bound_pct"] = length_bound_pct
+            extra["beyond_length_bound"] = int((ratios > limit).sum())
+        if self.settings.get("shorten"):
+            raw = batch.raw_lengths[rated] / optimum[rated]
+            extra["mean_raw_length_ratio"] = float(np.mean(raw)) if raw.size else math.nan
+            extra["shorten_time_s"] = float(batch.shorten_times_s.sum())
+        if batch.bound_outcome.size:  # bounded TEA*: how often it searched from the start
+            extra["fell_back"] = int(batch.fell_back.sum())
         return {
             "scenarios": len(self.scenarios),
             "solved": int(found.sum()),
@@ -79,7 +87,7 @@ class ScenarioRuns:
             "mean_length_ratio": float(np.mean(ratios)) if ratios.size else math.nan,
             "p99_length_ratio": float(np.percentile(ratios, 99)) if ratios.size else math.nan,
             "worst_length_ratio": float(ratios.max()) if ratios.size else math.nan,
-            **bound,
+            **extra,
             "search_time_s": time_s,
             "expansions": expansions,
             "ns_per_expansion": time_s / expansions * 1e9 if expansions else math.nan,
@@ -95,7 +103,7 @@ def run_scenarios(
     length_bound_pct: float | None = None,
     **settings: Any,
 ) -> tuple[dict[str, Any], ScenarioRuns]:
-    """Solve every scenario with ``planner`` ("astar", "jps", "teastar") in one compiled call
+    """Solve every scenario with ``planner`` ("astar", "jps", "teastar", "theta") in compiled loops
     (`teastar_ompl.search.solve_many`); returns the summary (`ScenarioRuns.summary`, with
     ``length_bound_pct``) and the runs.
 
@@ -125,3 +133,11 @@ def write_paths(path: str | Path, grid_map: GridMap, runs: ScenarioRuns) -> None
                 "path": r.waypoints.tolist(),
             }
             out.write(json.dumps(record) + "\n")
+
+
+__all__ = [
+    "LENGTH_RTOL",
+    "ScenarioRuns",
+    "run_scenarios",
+    "write_paths",
+]

@@ -68,7 +68,16 @@ def test_bundled_planner_sets_build() -> None:
         n: load_planner_set(ROOT / "planners" / f"{n}.toml").labels
         for n in ("paper", "sampling", "all")
     }
-    assert labels["paper"] == ["TEAstar", "GridAstar", "GridJPS", "TEAstar-jps"]
+    assert labels["paper"] == [
+        "TEAstar",
+        "GridAstar",
+        "GridJPS",
+        "TEAstar-jps",
+        "TEAstar-bounded",
+        "GridAstar-weighted",
+        "TEAstar-shortened",
+        "GridThetaStar",
+    ]
     assert {"RRTstar", "PRM", "RRTConnect", "BITstar", "InformedRRTstar"} <= set(labels["all"])
     assert set(labels["sampling"]) < set(labels["all"])
 

@@ -25,6 +25,7 @@ from teastar_ompl.maps.scenarios import sample_scenarios
 from teastar_ompl.planners import (
     GridAstar,
     GridJPS,
+    GridThetaStar,
     PixelMotionValidator,
     TEAstar,
     make_setup,
@@ -40,7 +41,7 @@ ou.setLogLevel(ou.LOG_NONE)
 ARENA = GridMap.load(DATA / "arena2.map")
 ARENA_SCENARIOS = read_scenarios(DATA / "arena2.map.scen")
 S = ob.PlannerStatus
-OURS = (GridAstar, TEAstar, GridJPS)
+OURS = (GridAstar, TEAstar, GridJPS, GridThetaStar)
 
 
 def world(grid_map: GridMap, cell: tuple[int, int]) -> tuple[float, float]:
@@ -426,9 +427,11 @@ def test_default_settings(arena: og.SimpleSetup) -> None:
     assert tea.settings() == {
         "proximity": DEFAULT_PROXIMITY,
         "search": "astar",
+        "bound": None,
         "connectivity": 8,
         "weight": 1.0,
         "precompute_heuristic": False,
+        "shorten": False,
         "slice_expansions": 20000,
         "resolution": 0.0,
     }
@@ -446,6 +449,7 @@ def test_default_settings(arena: og.SimpleSetup) -> None:
         ({"weight": "heavy"}, "bad setting weight='heavy'"),
         ({"proximity": -1}, "bad setting proximity=-1"),
         ({"slice_expansions": 0}, "bad setting slice_expansions=0"),
+        ({"slice_expansions": 2**70}, "must be at most"),
         ({"colour": "red"}, "unknown setting colour"),
     ],
 )

@@ -200,7 +200,7 @@ def test_teastar_phases() -> None:
     assert switched.straight_length == pytest.approx(17)
     plain = astar(grid, (2, 10), (38, 10))
     assert switched.expansions < plain.expansions
-    assert set(switched.phase_times) == {"proximity", "projection", "collision", "astar"}
+    assert set(switched.phase_times) == {"proximity", "projection", "collision", "astar", "shorten"}
     assert switched.time_s == pytest.approx(sum(switched.phase_times.values()))
 
 

@@ -12,11 +12,13 @@ Planning on a map::
   one compiled supercover walk; OMPL's sampling validator lets segments slip through
   one-pixel diagonal walls). ``motion_validator="discrete"`` keeps OMPL's instead;
   ``space="se2"`` plans a mobile robot's poses (x, y, yaw) instead of points.
-* `TEAstar`, `GridAstar` and `GridJPS` are `ompl.base.Planner` subclasses: settings as keyword
-  arguments or attributes (``connectivity``, ``weight``, ``precompute_heuristic``,
-  ``slice_expansions``, ``resolution``; TEA*: ``proximity``, ``search``). They plan on the map
-  behind a `make_setup` SpaceInformation, or discretise the (x, y) of any other bounded 2-D
-  RealVectorStateSpace or SE2StateSpace at ``resolution`` with its own validity checker.
+* `TEAstar`, `GridAstar`, `GridJPS` and `GridThetaStar` (Lazy Theta*, any-angle) are
+  `ompl.base.Planner` subclasses: settings as keyword arguments or checked attributes
+  (``connectivity``, ``weight``, ``precompute_heuristic``, ``shorten``, ``slice_expansions``,
+  ``resolution``; TEA*: ``proximity``, ``search``, ``bound``; a misspelt one is refused).
+  They plan on the map behind a `make_setup` SpaceInformation, or discretise the (x, y) of
+  any other bounded 2-D RealVectorStateSpace or SE2StateSpace at ``resolution`` with its own
+  validity checker.
   Solutions: start, the turning points, goal. Status codes: see `grid_planner`; no exception
   escapes ``solve`` (CRASH, logged).
 * `registry.make_planner(name, si, **settings)` builds ours and OMPL's geometric planners
@@ -36,6 +38,7 @@ scripts (the ``teastar`` command does).
 from teastar_ompl.planners.grid_astar import GridAstar
 from teastar_ompl.planners.grid_jps import GridJPS
 from teastar_ompl.planners.grid_planner import GridPlanner
+from teastar_ompl.planners.grid_theta import GridThetaStar
 from teastar_ompl.planners.space import make_setup, set_query
 from teastar_ompl.planners.teastar import TEAstar
 from teastar_ompl.planners.validity import PixelMotionValidator, PixelValidityChecker
@@ -44,6 +47,7 @@ __all__ = [
     "GridAstar",
     "GridJPS",
     "GridPlanner",
+    "GridThetaStar",
     "PixelMotionValidator",
     "PixelValidityChecker",
     "TEAstar",

@@ -96,7 +96,7 @@ def record_extras(bench: ot.Benchmark, planners: Sequence[Any]) -> int:
 
         runs = entry.runs
         # The benchmark solves once per run, so its runs are the planner's last solves.
-        records = planner.run_records[len(planner.run_records) - len(runs) :]
+        records = list(planner.run_records)[len(planner.run_records) - len(runs) :]
         if len(records) != len(runs):
             raise TeastarError(
                 f"planner {entry.name!r} has {len(runs)} runs but only {len(records)} records"

@@ -24,12 +24,14 @@ a Python planner must not define ``getPlannerData`` (C++ calling it aborts).
 
 from __future__ import annotations
 
+import collections
 import itertools
 import math
 import time
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+import numpy as np
 import ompl.base as ob
 import ompl.geometric as og
 import ompl.util as ou
@@ -66,6 +68,7 @@ SLICE_EXPANSIONS = Setting(
     "expansions between two checks of the termination condition",
     int,
     low=1,
+    high=2**62,  # the kernels count expansions in int64
 )
 RESOLUTION = Setting(
     "resolution",
@@ -77,6 +80,10 @@ RESOLUTION = Setting(
 )
 #: The settings of the planner itself, beside its kernel's.
 PLANNER_SETTINGS = (SLICE_EXPANSIONS, RESOLUTION)
+#: Run records a planner keeps: as many as the runs `teastar bench` allows a planner.
+MAX_RUN_RECORDS = 100_000  # bench.run_settings.MAX_RUNS (a layer above this one)
+# The planner's public attributes that are not settings.
+_PUBLIC = frozenset({"last_run", "run_records"})
 
 
 class _SettingAttribute:
@@ -112,15 +119,28 @@ class Prepared:
     exact: bool  # the map behind a make_setup space, checked by our pixel validators
     kernel_settings: dict[str, Any]
     extras: dict[str, Any]  # the run extras that are the same for every solve
+    checker: Any  # the validity checker the grid was read from: another one makes it stale
 
 
 @dataclass(frozen=True)
 class PendingSearch:
-    """A search a timed-out solve left, to resume when the same query comes again."""
+    """A search a timed-out solve left, to resume when the same query comes again on the same
+    prepared grid and settings."""
 
-    key: tuple[Any, ...]
+    prepared: Prepared
+    cells: tuple[tuple[int, int], tuple[int, int]]
     search: Any
-    owner: object  # the grid workspace's owner when it was left: anyone else makes it stale
+
+
+@dataclass(frozen=True)
+class Query:
+    """A solve's start and goal as (x, y, yaw) poses (yaw 0 in the plane) and the free cells
+    they join."""
+
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+    start_cell: tuple[int, int]
+    goal_cell: tuple[int, int]
 
 
 class GridPlanner(ob.Planner):
@@ -165,7 +185,17 @@ class GridPlanner(ob.Planner):
         self._pending: PendingSearch | None = None
         self._buffer: StateBuffer | None = None  # the states of every exact path, reused
         self.last_run: dict[str, Any] = {}
-        self.run_records: list[dict[str, Any]] = []
+        #: Each solve's extras, the latest `MAX_RUN_RECORDS` (a Benchmark's runs at most).
+        self.run_records: collections.deque[dict[str, Any]] = collections.deque(
+            maxlen=MAX_RUN_RECORDS
+        )
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        # a misspelt setting (planner.wieght = 2) would otherwise be a new attribute, silently
+        if not name.startswith("_") and not hasattr(type(self), name) and name not in _PUBLIC:
+            settings = ", ".join(s.name for s in self.SETTINGS)
+            raise SettingError(f"{self.NAME}: unknown setting {name!r}; settings are {settings}")
+        super().__setattr__(name, value)
 
     # -- settings --------------------------------------------------------------------------------
     def settings(self) -> dict[str, Any]:
@@ -181,14 +211,29 @@ class GridPlanner(ob.Planner):
         """OMPL's setup; also prepares the grid (discretising a foreign space once)."""
         try:
             super().setup()
-            self.state_buffer()  # allocated here, not in a timed solve
+            self._prepare()
         except Exception as exc:  # raising into C++ would abort the process
             ou.OMPL_ERROR(f"{self.NAME}: setup failed: {type(exc).__name__}: {exc}")
 
     def clear(self) -> None:
-        """Forget the pending search (OMPL's clear); the grid stays, it depends on si only."""
+        """Forget the pending search (OMPL's clear), and the grid when the space's validity
+        checker is no longer the one it was read from: OMPL's own planners ask the checker
+        on every solve. The grid is made again here, not in the next (timed) solve."""
         super().clear()  # also re-binds the planner input states to the problem definition
         self._pending = None
+        try:
+            self._prepare()
+        except Exception as exc:  # raising into C++ would abort the process
+            ou.OMPL_ERROR(f"{self.NAME}: clear failed: {type(exc).__name__}: {exc}")
+
+    def _prepare(self) -> None:
+        """The grid and the path states made now, outside any timed solve; a grid read from
+        another validity checker than the space's is made again."""
+        prep = self._prepared
+        if prep is not None and self._si.getStateValidityChecker() is not prep.checker:
+            self._prepared = None
+        self.prepared()
+        self.state_buffer()
 
     def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         """Plan until a path is found, the grid holds none, or ``ptc`` says stop."""
@@ -228,6 +273,7 @@ class GridPlanner(ob.Planner):
                     "grid cells INTEGER": grid_map.width * grid_map.height,
                     "grid build time REAL": build_time,
                 },
+                checker=si.getStateValidityChecker(),
             )
         return self._prepared
 
@@ -243,12 +289,6 @@ class GridPlanner(ob.Planner):
         return self.prepared().grid_map
 
     # -- the solve, step by step -----------------------------------------------------------------
-    # A solve runs once between other code (OMPL's, the search's), so its cost is the code it
-    # runs more than the work it does: the usual case (a make_setup map in the plane, a free
-    # GoalState) takes the fewest calls, every other case the general steps below it. The
-    # first steps of _join, _resume_or_start, prepared() and state_buffer() are inline here
-    # on purpose: calling the helpers instead measured 93 against 83 us outside the search in
-    # teastar bench on the paper cases (benchmarks/bench_overhead.py, interleaved).
     def _solve(
         self, ptc: ob.PlannerTerminationCondition, run: dict[str, Any]
     ) -> ob.PlannerStatus.PlannerStatusType:
@@ -256,10 +296,32 @@ class GridPlanner(ob.Planner):
         if pdef is None:
             ou.OMPL_ERROR(f"{self.NAME}: no problem definition")
             return Status.CRASH
-        prep = self._prepared or self.prepared()
-        grid_map, plane = prep.grid_map, prep.plane
+        prep = self.prepared()
         run.update(prep.extras)
+        query = self._query(pdef, prep, ptc)
+        if not isinstance(query, Query):
+            return query  # the status saying what is wrong with the start or goal
+        search = self._search(prep, query)
+        status = self._run(search, ptc, run)
+        if status is _RUNNING:  # kept: a later solve of the same query resumes it
+            self._pending = PendingSearch(prep, (query.start_cell, query.goal_cell), search)
+            return Status.TIMEOUT
+        run["grid search time REAL"] = search.time_s
+        self._record(run, search, prep.grid_map)
+        if status is not _FOUND:
+            ou.OMPL_INFORM(f"{self.NAME}: the grid holds no path")
+            return Status.INFEASIBLE
+        turns, length = search.found_path()
+        run["grid path length REAL"] = length * prep.grid_map.resolution
+        if search.raw_length is not None:
+            run["grid raw path length REAL"] = search.raw_length * prep.grid_map.resolution
+            run["grid shorten time REAL"] = search.shorten_time_s
+        return self._add_path(pdef, prep, query, turns)
 
+    def _query(
+        self, pdef: ob.ProblemDefinition, prep: Prepared, ptc: ob.PlannerTerminationCondition
+    ) -> Query | ob.PlannerStatus.PlannerStatusType:
+        """The start and goal poses and the cells they join, or the status saying why not."""
         pis = self.getPlannerInputStates()
         pis.restart()
         start_state = pis.nextStart()  # the first valid, in-bounds start (OMPL logs the rest)
@@ -267,80 +329,114 @@ class GridPlanner(ob.Planner):
             if pdef.getStartStateCount() == 0:
                 ou.OMPL_ERROR(f"{self.NAME}: the problem has no start state")
             return Status.INVALID_START
-        sx, sy, start_yaw = plane.pose(start_state)
+        start = prep.plane.pose(start_state)
+        goal = self._goal_pose(pdef, pis, prep, ptc)
+        if not isinstance(goal, tuple):
+            return goal
+        # the start is joined (and reported) first, as OMPL's planners report it first
+        start_cell = self._join(prep, start[:2], to_cell=True)
+        if start_cell is None:
+            ou.OMPL_ERROR(f"{self.NAME}: start {start[:2]} reaches no free cell centre")
+            return Status.INVALID_START
+        goal_cell = self._join(prep, goal[:2], to_cell=False)
+        if goal_cell is None:
+            ou.OMPL_ERROR(f"{self.NAME}: goal {goal[:2]} is reached from no free cell centre")
+            return Status.INVALID_GOAL
+        return Query(start, goal, start_cell, goal_cell)
 
+    def _goal_pose(
+        self,
+        pdef: ob.ProblemDefinition,
+        pis: ob.PlannerInputStates,
+        prep: Prepared,
+        ptc: ob.PlannerTerminationCondition,
+    ) -> tuple[float, float, float] | ob.PlannerStatus.PlannerStatusType:
+        """The goal's pose: a `GoalState`'s own state (read directly: OMPL's ``nextGoal``
+        would sample a copy and call our Python checker on it first), else a valid sample."""
         goal = pdef.getGoal()
         if goal is None:
             ou.OMPL_ERROR(f"{self.NAME}: the problem has no goal")
             return Status.INVALID_GOAL
-        goal_cell = None
-        if prep.exact and isinstance(goal, ob.GoalState):
-            # On our map the validity checker passes a point exactly when its cell is free,
-            # and such a goal joins that cell: read the state itself, where OMPL's nextGoal
-            # would first call the checker back in Python. Any other goal goes through OMPL.
-            gx, gy, goal_yaw = plane.pose(goal.getState())
-            goal_cell = grid_map.free_cell_at(gx, gy)
-        if goal_cell is None:
-            if not goal.hasType(_SAMPLEABLE):
-                ou.OMPL_ERROR(
-                    f"{self.NAME}: needs a goal it can sample (a GoalState, GoalStates...)"
-                )
-                return Status.UNRECOGNIZED_GOAL_TYPE
-            goal_state = self._next_goal(pis, ptc)
-            if goal_state is None:
-                return Status.INVALID_GOAL
-            gx, gy, goal_yaw = plane.pose(goal_state)
+        if isinstance(goal, ob.GoalState):
+            pose = prep.plane.pose(goal.getState())
+            if not prep.exact or prep.grid_map.free_cell_at(*pose[:2]) is not None:
+                return pose
+        if not goal.hasType(_SAMPLEABLE):
+            ou.OMPL_ERROR(f"{self.NAME}: needs a goal it can sample (a GoalState, GoalStates...)")
+            return Status.UNRECOGNIZED_GOAL_TYPE
+        state = self._next_goal(pis, ptc)
+        return Status.INVALID_GOAL if state is None else prep.plane.pose(state)
 
-        # _join's first step, inline: on our map a start in a free cell joins that cell.
-        start = grid_map.free_cell_at(sx, sy) if prep.exact else None
-        if start is None:
-            start = self._join(prep, (sx, sy), to_cell=True)
-            if start is None:
-                ou.OMPL_ERROR(f"{self.NAME}: start {(sx, sy)} reaches no free cell centre")
-                return Status.INVALID_START
-        if goal_cell is None:
-            goal_cell = self._join(prep, (gx, gy), to_cell=False)
-            if goal_cell is None:
-                ou.OMPL_ERROR(f"{self.NAME}: goal {(gx, gy)} is reached from no free cell centre")
-                return Status.INVALID_GOAL
+    def _search(self, prep: Prepared, query: Query) -> Any:
+        """The search a timed-out solve left for this query, if nothing has changed since (the
+        prepared grid and settings, which a setting change or `clear` replaces, and no other
+        search on the workspace) and this is its thread; else a new one."""
+        pending, self._pending = self._pending, None
+        if (
+            pending is not None
+            and pending.prepared is prep
+            and pending.cells == (query.start_cell, query.goal_cell)
+            and pending.search.resumable()
+        ):
+            return pending.search
+        return self.SEARCH(prep.grid, query.start_cell, query.goal_cell, **prep.kernel_settings)
 
-        if self._pending is None:
-            search = self.SEARCH(prep.grid, start, goal_cell, **prep.kernel_settings)
-        else:
-            search = self._resume_or_start(prep, start, goal_cell)
-        budget, slices = self._setting_slice_expansions, 0  # the setting's slot, read directly
+    def _run(
+        self, search: Any, ptc: ob.PlannerTerminationCondition, run: dict[str, Any]
+    ) -> SearchStatus:
+        """Step ``search`` in slices until it ends or ``ptc`` says stop (then RUNNING)."""
+        budget, slices = self.slice_expansions, 0
         while True:
             status = search.step(budget)
             slices += 1
-            if status is not _RUNNING:
+            if status is not _RUNNING or ptc():
                 break
-            if ptc():  # keep the search: a later solve of the same query resumes it
-                key = (id(prep.grid), start, goal_cell)
-                self._pending = PendingSearch(key, search, prep.grid.workspace.owner)
-                run["grid expansions INTEGER"] = search.expansions
-                run["grid slices INTEGER"] = slices
-                return Status.TIMEOUT
         run["grid expansions INTEGER"] = search.expansions
         run["grid slices INTEGER"] = slices
-        run["grid search time REAL"] = search.time_s
-        if status is not _FOUND:
-            self._record(run, search, grid_map)
-            ou.OMPL_INFORM(f"{self.NAME}: the grid holds no path")
-            return Status.INFEASIBLE
-        turns, length = search.found_path()
-        run["grid path length REAL"] = length * grid_map.resolution
-        self._record(run, search, grid_map)
+        return status
 
-        buffer = self._buffer or self.state_buffer()
-        if buffer is not None and prep.exact:  # the usual case, per point as lean as it gets
-            if len(turns) + 2 > len(buffer.rows):
-                buffer.reserve(len(turns) + 2)  # the start, the turning points, the goal
-            n = self._write_points(turns, grid_map.cell_frame, sx, sy, gx, gy, buffer.rows)
+    def _add_path(
+        self, pdef: ob.ProblemDefinition, prep: Prepared, query: Query, turns: np.ndarray
+    ) -> ob.PlannerStatus.PlannerStatusType:
+        """Add the path start, turning points, goal (world points) as the solution."""
+        (sx, sy, start_yaw), (gx, gy, goal_yaw) = query.start, query.goal
+        buffer = self.state_buffer()
+        if buffer is not None and prep.exact and not self._straight_joins:
+            # in the plane on our own map: the points go straight into the states' values
+            buffer.reserve(len(turns) + 2)  # the start, the turning points, the goal
+            n = self._write_points(turns, prep.grid_map.cell_frame, sx, sy, gx, gy, buffer.rows)
             path = og.PathGeometric(self._si, buffer.states(n))  # copies them
             pdef.addSolutionPath(path, False, 0.0, self.getName())
             return Status.EXACT_SOLUTION
-        points = path_points(grid_map, (sx, sy), turns, (gx, gy))
-        return self._add_solution(pdef, prep, goal, points.tolist(), start_yaw, goal_yaw)
+        points = path_points(prep.grid_map, (sx, sy), turns, (gx, gy))
+        if self._straight_joins:
+            points = self._joined_straight(prep, points)
+        return self._add_solution(pdef, prep, pdef.getGoal(), points.tolist(), start_yaw, goal_yaw)
+
+    @property
+    def _straight_joins(self) -> bool:
+        """Whether the joins of the exact start and goal cut straight to the next waypoint in
+        sight: on an SE2 space (no turn on the spot for a move shorter than a cell) and for
+        shortened paths (the shortest way on)."""
+        return self.prepared().plane.se2 or bool(self.kernel_settings().get("shorten"))
+
+    def _joined_straight(self, prep: Prepared, points: np.ndarray) -> np.ndarray:
+        """``points`` without the first (last) cell centre where the exact start (goal) sees
+        the waypoint after it (before it) by the motion validator's rule."""
+        si, plane = self._si, prep.plane
+        a, b = si.allocState(), si.allocState()
+
+        def clear(p: np.ndarray, q: np.ndarray) -> bool:
+            plane.set(a, float(p[0]), float(p[1]))
+            plane.set(b, float(q[0]), float(q[1]))
+            return bool(si.checkMotion(a, b))
+
+        kept = list(points)
+        if len(kept) >= 3 and clear(kept[0], kept[2]):
+            del kept[1]
+        if len(kept) >= 3 and clear(kept[-3], kept[-1]):
+            del kept[-2]
+        return np.array(kept)
 
     @staticmethod
     def _next_goal(pis: ob.PlannerInputStates, ptc: ob.PlannerTerminationCondition) -> Any:
@@ -372,22 +468,6 @@ class GridPlanner(ob.Planner):
             return si.checkMotion(point, other) if to_cell else si.checkMotion(other, point)
 
         return join_cell(grid_map, prep.grid, xy, clear)
-
-    def _resume_or_start(
-        self, prep: Prepared, start: tuple[int, int], goal: tuple[int, int]
-    ) -> Any:
-        """The search a timed-out solve left for the same query, if no other search has taken
-        the grid's workspace since; else a new one."""
-        grid = prep.grid
-        pending = self._pending
-        self._pending = None
-        if (
-            pending is not None
-            and pending.key == (id(grid), start, goal)
-            and grid.workspace.owner is pending.owner
-        ):
-            return pending.search
-        return self.SEARCH(grid, start, goal, **prep.kernel_settings)
 
     def _record(self, run: dict[str, Any], search: Any, grid_map: GridMap) -> None:
         """Put a finished search's own extras into ``run`` (the solve has recorded its

@@ -20,6 +20,7 @@ import ompl.geometric as og
 from teastar_ompl.errors import SettingError
 from teastar_ompl.planners.grid_astar import GridAstar
 from teastar_ompl.planners.grid_jps import GridJPS
+from teastar_ompl.planners.grid_theta import GridThetaStar
 from teastar_ompl.planners.teastar import TEAstar
 
 PlannerFactory = Callable[..., ob.Planner]
@@ -75,6 +76,7 @@ PLANNER_FACTORIES: dict[str, PlannerFactory] = {
     "TEAstar": TEAstar,
     "GridAstar": GridAstar,
     "GridJPS": GridJPS,
+    "GridThetaStar": GridThetaStar,
     **{name: _ompl_factory(name) for name in OMPL_PLANNERS if hasattr(og, name)},
 }
 

@@ -7,6 +7,7 @@ from typing import Any, ClassVar
 from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.planners.grid_planner import GridPlanner
 from teastar_ompl.search import TeastarSearch
+from teastar_ompl.search.teastar_search import PHASES
 
 
 class TEAstar(GridPlanner):
@@ -15,10 +16,12 @@ class TEAstar(GridPlanner):
     closer than ``proximity`` cells).
 
     Settings (keyword arguments and attributes): ``proximity`` (10 cells), ``search``
-    ("astar"), and as `GridAstar`: ``connectivity`` (8), ``weight`` (1.0),
-    ``precompute_heuristic`` (False), ``slice_expansions`` (20000), ``resolution``
-    (0 = auto). Per-run extras: the mode (``astar``, ``straight``, ``switched``), the straight
-    segment's length and S in world units, and the time of each phase.
+    ("astar"), ``bound`` (None: the paper's TEA*; EPS: every path at most (1 + EPS) times the
+    grid's shortest, see `TeastarSearch`), and as `GridAstar`: ``connectivity`` (8),
+    ``weight`` (1.0), ``precompute_heuristic`` (False), ``shorten`` (False),
+    ``slice_expansions`` (20000), ``resolution`` (0 = auto). Per-run extras: the mode
+    (``astar``, ``straight``, ``switched``), the straight segment's length and S in world
+    units, the time of each phase, and with a bound its outcome and whether it fell back.
     """
 
     NAME: ClassVar[str] = "TEAstar"
@@ -34,9 +37,9 @@ class TEAstar(GridPlanner):
             )
         for phase, seconds in search.phase_times.items():
             run[_PHASE_COLUMNS[phase]] = seconds
+        if search.bound is not None:
+            run["teastar bound outcome VARCHAR(16)"] = search.bound_outcome or "none"
+            run["teastar fell back INTEGER"] = int(search.fell_back)
 
 
-_PHASE_COLUMNS = {
-    phase: f"teastar {phase} time REAL"
-    for phase in ("proximity", "projection", "collision", "astar")
-}
+_PHASE_COLUMNS = {phase: f"teastar {phase} time REAL" for phase in PHASES}

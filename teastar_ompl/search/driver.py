@@ -55,6 +55,11 @@ class KernelSearch:
         self._turns: np.ndarray | None = None  # the turning points, once found
         self._length = math.inf  # their length, once found
 
+    def resumable(self) -> bool:
+        """Whether `step` may go on: no other search has taken the workspace since, and this
+        is the thread that started it."""
+        return self._ws.owner is self and threading.get_ident() == self._thread
+
     def _owned(self) -> None:
         if self._ws.owner is not self:
             raise RuntimeError(_STALE)

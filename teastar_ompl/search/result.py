@@ -63,7 +63,7 @@ class TeastarResult(SearchResult):
         straight_length: length of the straight segment from the start to S, in cells.
         phase_times: seconds spent in each phase: ``proximity`` (with the input checks),
             ``projection``, ``collision``, ``astar`` (every search: from S, and bounded
-            TEA*'s fallback).
+            TEA*'s fallback), ``shorten``.
         bound_outcome: with a bound, how the path was certified (`TeastarSearch`); else None.
     """
 

@@ -82,10 +82,19 @@ KERNEL_SETTINGS: dict[str, tuple[Setting, ...]] = {
     "teastar": (PROXIMITY, SEARCH, BOUND, CONNECTIVITY, WEIGHT, PRECOMPUTE_HEURISTIC, SHORTEN),
     "theta": (EIGHT_ONLY, WEIGHT, SHORTEN),
 }
-#: Every kernel setting once, for the command line.
-ALL_SETTINGS: tuple[Setting, ...] = tuple(
-    {s.name: s for kind in KERNEL_SETTINGS.values() for s in kind}.values()
-)
+
+
+def _first_of_each_name(kinds: tuple[tuple[Setting, ...], ...]) -> tuple[Setting, ...]:
+    first: dict[str, Setting] = {}
+    for kind in kinds:
+        for setting in kind:
+            first.setdefault(setting.name, setting)
+    return tuple(first.values())
+
+
+#: Every kernel setting once, for the command line: the first declaration of a name (A*'s
+#: connectivity takes 4 or 8; the 8-only kernels check theirs when they run).
+ALL_SETTINGS: tuple[Setting, ...] = _first_of_each_name(tuple(KERNEL_SETTINGS.values()))
 #: The kernels by name.
 KERNELS = tuple(KERNEL_SETTINGS)
 

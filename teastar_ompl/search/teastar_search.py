@@ -67,6 +67,11 @@ def switch_search(
     return AstarSearch(grid, switch, goal, precompute_heuristic=precompute_heuristic, **settings)
 
 
+#: TEA*'s phases, as `TeastarSearch.phase_times` names them: ``astar`` is every search (from
+#: S, bounded TEA*'s fallback), ``shorten`` the path's shortening.
+PHASES = ("proximity", "projection", "collision", "astar", "shorten")
+
+
 class TeastarSearch:
     """A resumable TEA* search from ``start`` to ``goal`` (cells as (col, row)).
 
@@ -138,7 +143,7 @@ class TeastarSearch:
         grid.require_free("start", start)
         grid.require_free("goal", goal)
         self.grid, self.start, self.goal = grid, start, goal
-        self.phase_times = {"proximity": 0.0, "projection": 0.0, "collision": 0.0, "astar": 0.0}
+        self.phase_times = dict.fromkeys(PHASES, 0.0)
         self.switch: tuple[int, int] | None = None
         self.straight_length = 0.0  # from the source to S, in cells
         self.mode = "astar"
@@ -206,6 +211,11 @@ class TeastarSearch:
             return self._expanded
         return self._expanded + running.expansions
 
+    def resumable(self) -> bool:
+        """Whether `step` may go on (as `KernelSearch.resumable`, for the search running)."""
+        running = self._running
+        return self._turns is not None or running is None or running.resumable()
+
     @property
     def fell_back(self) -> bool:
         """Whether bounded TEA* ran its fallback search from the start."""
@@ -215,7 +225,7 @@ class TeastarSearch:
         """Run up to ``max_expansions`` expansions of the search running; returns the status."""
         if self._turns is not None:
             return SearchStatus.FOUND
-        t0 = time.perf_counter()
+        t0, shortened = time.perf_counter(), self.shorten_time_s
         if self._fallback is None:
             before = self._astar.expansions
             found = self._astar.step(max_expansions) == SearchStatus.FOUND
@@ -227,7 +237,8 @@ class TeastarSearch:
             status = self._fallback.step(max_expansions)  # the rest of the budget
             if status != SearchStatus.RUNNING:
                 self._fallen_back(status)
-        self.phase_times["astar"] += time.perf_counter() - t0
+        # the searches' time; shortening's has its own phase
+        self.phase_times["astar"] += time.perf_counter() - t0 - (self.shorten_time_s - shortened)
         return self.status
 
     def _found(self, turns: np.ndarray, length: float) -> None:
@@ -266,7 +277,7 @@ class TeastarSearch:
             t0 = time.perf_counter()
             self.raw_length = length
             turns, length = shorten(self.grid.blocked, self.grid.stride, turns)
-            self.shorten_time_s = time.perf_counter() - t0
+            self.shorten_time_s = self.phase_times["shorten"] = time.perf_counter() - t0
         self._turns, self._length = turns, length
 
     @property

@@ -32,6 +32,7 @@ from teastar_ompl.search.driver import KernelSearch
 from teastar_ompl.search.heaps import lazy_compact, lazy_pop, lazy_push
 from teastar_ompl.search.line_of_sight import trace_centres
 from teastar_ompl.search.octile import DCOL, DROW, SQRT2, TIE, U, euclidean
+from teastar_ompl.search.polyline import turning_points
 from teastar_ompl.search.result import SearchResult, SearchStatus
 from teastar_ompl.search.search_grid import (
     CLOSED,
@@ -236,8 +237,9 @@ class ThetaSearch(KernelSearch):
         )
 
     def _path(self, turns_only: bool) -> np.ndarray:
-        # an any-angle path is its turning points, whatever turns_only asks
-        return _chain(self._ws.link, self.grid.stride, self._start, self._goal)
+        # an any-angle path is its turning points, whatever turns_only asks (a parent chain
+        # along a wall lists points in line: they go)
+        return turning_points(_chain(self._ws.link, self.grid.stride, self._start, self._goal))
 
 
 def theta(
