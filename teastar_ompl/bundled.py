@@ -39,3 +39,11 @@ def resolve(name: str | Path, kind: str, suffix: str = ".toml") -> Path:
         if candidate.is_file():
             return candidate
     return path
+
+
+__all__ = [
+    "KINDS",
+    "bundled_dir",
+    "bundled_names",
+    "resolve",
+]

@@ -36,3 +36,13 @@ class SettingError(TeastarError):
     def __init__(self, message: str = "", setting: str | None = None) -> None:
         super().__init__(message)
         self.setting = setting
+
+
+__all__ = [
+    "BenchFileError",
+    "MapError",
+    "QueryError",
+    "ScenarioError",
+    "SettingError",
+    "TeastarError",
+]

@@ -188,3 +188,15 @@ def read_toml(
     if unknown:
         raise error(f"{path}: unknown key(s) {', '.join(unknown)}")
     return doc
+
+
+__all__ = [
+    "TEMPORARY",
+    "is_temporary",
+    "output_path",
+    "read_input",
+    "read_toml",
+    "temporary_prefix",
+    "write_atomically",
+    "write_text_atomically",
+]

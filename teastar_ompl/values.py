@@ -322,3 +322,25 @@ def add_options(parser: argparse.ArgumentParser, declared: Iterable[Setting]) ->
 def given_options(args: argparse.Namespace, declared: Iterable[Setting]) -> dict[str, Any]:
     """The declared settings the command line gave (those left at None were not given)."""
     return {s.name: getattr(args, s.name) for s in declared if getattr(args, s.name) is not None}
+
+
+__all__ = [
+    "MAX_NAME",
+    "REASON_ONLY",
+    "SHOWN",
+    "ErrorKind",
+    "Setting",
+    "add_options",
+    "boolean",
+    "choice",
+    "given_options",
+    "integer",
+    "parse_settings",
+    "point",
+    "positive",
+    "probability",
+    "real",
+    "safe_name",
+    "shown",
+    "text",
+]

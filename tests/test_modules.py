@@ -1,4 +1,5 @@
-"""The package's shape: no import circle between its modules.
+"""The package's shape: no import circle between its modules, and every public module says
+what it exports (``__all__``, each name of which exists).
 
 The import graph is read from the source with `ast`, so it holds every import a module makes:
 at the top, under ``TYPE_CHECKING`` and inside functions. An import inside a function that
@@ -8,7 +9,10 @@ defers a heavy library is fine; one that closes a circle is not.
 from __future__ import annotations
 
 import ast
+import importlib
 from pathlib import Path
+
+import pytest
 
 import teastar_ompl
 
@@ -83,3 +87,65 @@ def test_no_import_circle() -> None:
     graph = {name: _imported(name, path) for name, path in MODULES.items()}
     cycle = _cycle(graph)
     assert cycle is None, "import circle: " + " -> ".join(cycle or [])
+
+
+PUBLIC = sorted(
+    name for name in MODULES if not any(part.startswith("_") for part in name.split(".")[1:])
+)
+
+
+# Modules being restructured (issue 17) that have no ``__all__`` yet: each is an expected
+# failure, and a strict one, so that it fails once the module declares ``__all__`` until it
+# is taken off this list.
+NOT_YET = frozenset(
+    f"teastar_ompl.{name}"
+    for name in (
+        "planners.benchmark_extras",
+        "planners.grid_astar",
+        "planners.grid_jps",
+        "planners.registry",
+        "planners.space",
+        "planners.teastar",
+        "planners.validity",
+        "planning",
+        "search.astar_search",
+        "search.batch",
+        "search.bitrows",
+        "search.driver",
+        "search.jps_search",
+        "search.line_of_sight",
+        "search.result",
+        "search.search_grid",
+        "search.settings",
+        "search.teastar_search",
+    )
+)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(name, marks=pytest.mark.xfail(strict=True, reason="no __all__ yet"))
+        if name in NOT_YET
+        else name
+        for name in PUBLIC
+    ],
+)
+def test_every_public_module_declares_its_exports(name: str) -> None:
+    """``__all__`` is a list of names the module defines (or loads lazily)."""
+    tree = ast.parse(MODULES[name].read_text())
+    declared = [
+        node
+        for node in tree.body
+        if isinstance(node, ast.Assign | ast.AnnAssign)
+        and any(
+            isinstance(t, ast.Name) and t.id == "__all__"
+            for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
+        )
+    ]
+    assert declared, f"{name} has no __all__"
+    module = importlib.import_module(name)
+    exports = module.__all__
+    assert isinstance(exports, list | tuple) and len(set(exports)) == len(exports)
+    missing = [n for n in exports if not hasattr(module, n)]
+    assert not missing, f"{name}.__all__ names what it does not define: {missing}"

@@ -352,3 +352,17 @@ def run_experiment(
             worker=f"{socket.gethostname()}:{os.getpid()}",
             max_rss_mb=_peak_memory_mb(),
         )
+
+
+__all__ = [
+    "PROGRESS_INTERVAL",
+    "SOLVE_TIME",
+    "ExperimentFailure",
+    "ExperimentResult",
+    "ExperimentTask",
+    "Outcome",
+    "experiment_seed",
+    "failure",
+    "quiet_ompl",
+    "run_experiment",
+]

@@ -89,3 +89,11 @@ def check_planners(planner_set: PlannerSet) -> None:
             make_planner(spec.type, si, **spec.settings)
         except TeastarError as exc:
             raise BenchFileError(f"{planner_set.source}: planner {spec.label!r}: {exc}") from None
+
+
+__all__ = [
+    "PlannerSet",
+    "PlannerSpec",
+    "check_planners",
+    "load_planner_set",
+]

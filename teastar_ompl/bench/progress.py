@@ -67,3 +67,8 @@ class Progress:
             self._draw(force=True)
             self.stream.write("\n")
             self.stream.flush()
+
+
+__all__ = [
+    "Progress",
+]

@@ -262,3 +262,20 @@ def reproduce(problem_path: str | Path, out: str | Path, runs: int = 200) -> tup
     write_text_atomically(out / "table2.md", markdown)
     draw_figures(grid_map, results, problem, out / "figures", runs)
     return markdown, out
+
+
+__all__ = [
+    "CLAIM_MAX_DECREASE",
+    "CLAIM_MAX_INCREASE",
+    "CLAIM_MEAN_DECREASE",
+    "TABLE_PLANNERS",
+    "CaseResult",
+    "claims",
+    "draw_figures",
+    "measure",
+    "pct_decrease",
+    "reproduce",
+    "table_markdown",
+    "table_rows",
+    "write_csv",
+]

@@ -12,3 +12,8 @@ def markdown_table(head: Sequence[str], rows: Iterable[Sequence[str]]) -> list[s
         return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
 
     return [line(head), "|" + "---|" * len(head), *(line(r) for r in rows)]
+
+
+__all__ = [
+    "markdown_table",
+]

@@ -54,3 +54,9 @@ def main(wid: int, parent: int, inbox: Any, results: Any, max_tasks: int) -> Non
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(0)
+
+
+__all__ = [
+    "die_with_parent",
+    "main",
+]

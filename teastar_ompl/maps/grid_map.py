@@ -385,3 +385,9 @@ class GridMap:
 def load_map(path: str | Path, **options: Any) -> GridMap:
     """`GridMap.load`, as a function."""
     return GridMap.load(path, **options)
+
+
+__all__ = [
+    "GridMap",
+    "load_map",
+]

@@ -671,3 +671,20 @@ def _whole_cells(length: float, resolution: float, what: str) -> int:
     if count < 1 or abs(cells - count) > 1e-9 * max(1.0, cells):
         raise MapError(f"{what} {length} is not a whole number of {resolution}-unit cells")
     return count
+
+
+__all__ = [
+    "BYTES_PER_CELL",
+    "IMAGE_EXTENSIONS",
+    "MAX_PADDED_CELLS",
+    "MAX_YAML_BYTES",
+    "MAX_YAML_NODES",
+    "MOVINGAI_EXTENSION",
+    "POLYGON_EXTENSIONS",
+    "YAML_EXTENSIONS",
+    "MapLayers",
+    "check_grid_size",
+    "polygon_cells",
+    "read_layers",
+    "resolve_map_path",
+]

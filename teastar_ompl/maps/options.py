@@ -44,3 +44,12 @@ def split_options(options: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str,
     common = {k: v for k, v in options.items() if k in names}
     own = {k: v for k, v in options.items() if k not in names}
     return common, own
+
+
+__all__ = [
+    "CELL_SIZE",
+    "MAP_OPTIONS",
+    "ROBOT_RADIUS",
+    "UNKNOWN",
+    "split_options",
+]

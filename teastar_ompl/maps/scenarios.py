@@ -156,3 +156,12 @@ def _parse_row(raw: str, n: int) -> Scenario:
     if not (math.isfinite(optimal) and optimal >= 0):
         raise ScenarioError(f"optimal length must be a finite number >= 0, got {length!r}")
     return Scenario(bucket_no, map_name, width, height, (sx, sy), (gx, gy), optimal, n)
+
+
+__all__ = [
+    "Scenario",
+    "check_scenarios",
+    "find_scenario_map",
+    "read_scenarios",
+    "sample_scenarios",
+]

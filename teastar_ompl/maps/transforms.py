@@ -69,3 +69,12 @@ def rotate_points(points: np.ndarray, yaw: float) -> np.ndarray:
     c, s = np.cos(yaw), np.sin(yaw)
     x, y = points[:, 0], points[:, 1]
     return np.stack([c * x - s * y, s * x + c * y], axis=1)
+
+
+__all__ = [
+    "closer_than",
+    "coarsen_cells",
+    "rotate_points",
+    "squared_centre_distance",
+    "within_centre_distance",
+]
