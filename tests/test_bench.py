@@ -443,8 +443,9 @@ def test_an_experiment_where_nothing_solves_still_summarises(tmp_path, monkeypat
 
 def test_labels_are_the_logged_names(files: tuple, tmp_path) -> None:
     """Every planner shows under its label, even one that refuses ``setName`` (k-nearest
-    BIT* keeps 'kBITstar'). In a child process: OMPL's Benchmark with BIT* leaks its
-    SpaceInformation (plain OMPL does too), and nanobind reports that at exit."""
+    BIT* keeps 'kBITstar'), and without BIT*'s warning about its name in OMPL's log. In a
+    child process: OMPL's Benchmark with BIT* leaks its SpaceInformation (plain OMPL does
+    too), and nanobind reports that at exit."""
     planners = write_planners(
         tmp_path, '[planners.BITstar]\ntype = "BITstar"\n[planners.my-grid]\ntype = "GridAstar"\n'
     )
@@ -459,6 +460,7 @@ def test_labels_are_the_logged_names(files: tuple, tmp_path) -> None:
             *map(str, argv),
             "--quiet",
             "--no-plots",
+            "--verbose",
         ],
         cwd=ROOT,
         env={
@@ -470,6 +472,7 @@ def test_labels_are_the_logged_names(files: tuple, tmp_path) -> None:
         timeout=300,
     )
     assert done.returncode == 0, done.stderr[-2000:]
+    assert "Info:" in done.stdout and "Warning" not in done.stderr
     names = [name for (name,) in rows(out / "benchmark.db", "SELECT name FROM plannerConfigs")]
     assert names == ["geometric_BITstar", "geometric_my-grid"]
     kept = json.loads((out / "logs" / "across.paths.json").read_text())

@@ -277,8 +277,11 @@ def run_experiment(
         planners = []
         for spec in task.planners:
             planner = make_planner(spec.type, si, **spec.settings)
-            with quiet_ompl():  # BIT* warns when it keeps its own name; _label_planners copes
-                planner.setName(spec.label)  # OMPL logs it as geometric_<label>
+            # OMPL logs it as geometric_<label>. A planner that refuses its type's name keeps
+            # its own (k-nearest BIT* is kBITstar: "BITstar" is the r-disc version's), or its
+            # setup warns and renames it again; _label_planners records the label after the run.
+            if planner.getName() == spec.type or spec.label != spec.type:
+                planner.setName(spec.label)
             bench.addPlanner(planner)
             planners.append(planner)
 
