@@ -97,3 +97,57 @@ def test_a_setting_checks_its_kind_range_and_choices() -> None:
     assert parse_settings([s, c], {"n": 2}, "owner") == {"n": 2, "c": 8}
     with pytest.raises(SettingError, match="owner: unknown setting x"):
         parse_settings([s], {"x": 1}, "owner")
+
+
+#: A valid value other than the default, for every kernel setting.
+OTHER_VALUE = {
+    "connectivity": 4,
+    "weight": 1.5,
+    "precompute_heuristic": True,
+    "shorten": True,
+    "proximity": 3.0,
+    "search": "jps",
+    "bound": 0.1,
+}
+
+
+def test_every_kernel_setting_reaches_every_entry_point(tmp_path: Path) -> None:
+    """Each setting of each kernel, through the driver, the OMPL planner (keyword and
+    attribute), the command line and a planner-set file; and the README names it."""
+    from teastar_ompl.bench.planner_sets import load_planner_set
+    from teastar_ompl.planners.registry import PLANNER_FACTORIES
+    from teastar_ompl.planning import run_search
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    planner_of = {
+        "astar": "GridAstar",
+        "jps": "GridJPS",
+        "teastar": "TEAstar",
+        "theta": "GridThetaStar",
+    }
+    grid = SearchGrid([[0, 0, 0], [0, 0, 0]])
+    si = make_setup(GridMap.from_array([[0, 0, 0], [0, 0, 0]])).getSpaceInformation()
+    for kernel, declared in KERNEL_SETTINGS.items():
+        for setting in declared:
+            name = setting.name
+            assert f"`{name}`" in readme, name
+            value = (
+                OTHER_VALUE[name]
+                if not setting.choices or OTHER_VALUE[name] in setting.choices
+                else setting.default
+            )
+            assert run_search(grid, kernel, (0, 0), (2, 1), **{name: value}).found
+            planner = PLANNER_FACTORIES[planner_of[kernel]](si, **{name: value})
+            assert getattr(planner, name) == value
+            setattr(planner, name, setting.default)
+            assert getattr(planner, name) == setting.default
+            toml = tmp_path / f"{kernel}-{name}.toml"
+            literal = (
+                str(value).lower() if isinstance(value, bool) else repr(value).replace("'", '"')
+            )
+            toml.write_text(f'[planners.p]\ntype = "{planner_of[kernel]}"\n{name} = {literal}\n')
+            spec = load_planner_set(toml).planners[0]
+            assert spec.settings == {name: value}
+        options = options_of("plan")
+        assert all(s.option in options for s in declared)
+    assert set(OTHER_VALUE) == {s.name for kind in KERNEL_SETTINGS.values() for s in kind}
