@@ -243,6 +243,38 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     "cell size not a multiple": (lambda f: plan(image(f), "--cell-size", "1.5"), "multiple"),
     "robot radius negative": (lambda f: plan(image(f), "--robot-radius", "-1"), "--robot-radius"),
     "robot radius inf": (lambda f: plan(image(f), "--robot-radius", "inf"), "--robot-radius"),
+    "cell size 1e19": (
+        lambda f: plan(image(f), "--cell-size", "1e19"),
+        "teastar plan: error: --cell-size must be at most 1e+09, got 1e+19",
+    ),
+    "cell size 9.3e18": (
+        lambda f: plan(image(f), "--cell-size", "9.3e18"),
+        "--cell-size must be at most 1e+09, got 9.3e+18",
+    ),
+    "yaml cell_size 1e19": (
+        lambda f: (image(f), plan(text(f, "m.yaml", YAML_OK + "cell_size: 1e19\n")))[-1],
+        "m.yaml: cell_size must be at most 1e+09, got 1e+19",
+    ),
+    "yaml cell_size of 1e18 cells": (
+        lambda f: (
+            image(f),
+            plan(text(f, "m.yaml", YAML_OK.replace(": 1\n", ": 1e-9\n") + "cell_size: 1e9\n")),
+        )[-1],
+        "m.yaml: cell size 1e+09 is 1e+18 cells of the resolution 1e-09 across, more than any "
+        "map has",
+    ),
+    "problem map option cell_size 1e19": (
+        lambda f: bench(f, GOOD_PROBLEM + "[map_options]\ncell_size = 1e19\n"),
+        "m.png: map option: bad setting cell_size=1e+19: must be at most 1e+09",
+    ),
+    "robot radius 1e300 on a map with an obstacle": (
+        lambda f: plan(ARENA2, "--robot-radius", "1e300", start="1.5,1.5", goal="2.5,2.5"),
+        "--robot-radius must be at most 1e+09, got 1e+300",
+    ),
+    "robot radius 1e9 on a map with an obstacle": (
+        lambda f: plan(ARENA2, "--robot-radius", "1e9", start="91.5,206.5", goal="91.5,205.5"),
+        "start (91.5, 206.5) is closer than the robot radius 1e+09 to an obstacle",
+    ),
     "unknown a word": (lambda f: plan(image(f), "--unknown", "maybe"), "--unknown"),
     # -- queries
     "start outside": (lambda f: plan(image(f), start="-1,1"), "outside the map"),
@@ -597,6 +629,8 @@ API_CASES: dict[str, Callable[[], object]] = {
     "resolution 0": lambda: GridMap(np.zeros((2, 2)), 0.0),
     "yaw nan": lambda: GridMap(np.zeros((2, 2)), 1.0, yaw=math.nan),
     "coarsen by 0": lambda: EMPTY.coarsen(0),
+    "coarsen by 1e300": lambda: EMPTY.coarsen(1e300),
+    "load cell_size 1e19": lambda: GridMap.load(ARENA2, cell_size=1e19),
     "inflate by -1": lambda: EMPTY.inflate(-1),
     "robot radius nan": lambda: EMPTY.clear_for_robot(math.nan),
     "load option unknown": lambda: GridMap.load(ARENA2, threshold=3),

@@ -472,6 +472,17 @@ def test_coarsen_matches_a_world_frame_reference(occ: np.ndarray, k: int) -> Non
     assert coarse.occupied.tolist() == expected.tolist()
 
 
+def test_coarsen_and_robot_radii_far_past_the_map() -> None:
+    occ = np.zeros((3, 4), dtype=bool)
+    occ[1, 2] = True
+    grid = GridMap.from_array(occ)
+    huge = grid.coarsen(1e9)  # k * rows would overflow int64 without the clamp
+    assert huge.occupied.tolist() == [[True]] and huge.resolution == 1e9
+    assert grid.clear_for_robot(1e300).occupied.all() and grid.inflate(1e300).occupied.all()
+    with pytest.raises(MapError, match="more than any map has"):
+        GridMap.from_array(occ, 1e-9).coarsen(1e9)
+
+
 def test_coarsen_rejects_sizes_that_are_not_multiples() -> None:
     grid = GridMap.from_array(np.zeros((4, 4)), 0.1)
     assert grid.coarsen(0.3).occupied.shape == (2, 2)  # 0.3 / 0.1 is 2.9999999999999996

@@ -316,6 +316,11 @@ class GridMap:
         """
         cell_size = positive(cell_size, "cell size", MapError)
         ratio = cell_size / self.resolution
+        if ratio > loaders.MAX_PADDED_CELLS:  # no map is that many cells across
+            raise MapError(
+                f"cell size {cell_size:g} is {ratio:.3g} cells of the resolution "
+                f"{self.resolution:g} across, more than any map has"
+            )
         k = round(ratio)
         if k < 1 or abs(ratio - k) > 1e-9 * ratio:
             raise MapError(

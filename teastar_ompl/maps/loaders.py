@@ -40,6 +40,7 @@ import yaml
 from teastar_ompl import bundled
 from teastar_ompl.errors import MapError, TeastarError
 from teastar_ompl.files import read_input
+from teastar_ompl.maps.options import CELL_SIZE
 from teastar_ompl.values import boolean, point, positive, probability, real, shown
 
 #: Extensions OpenCV's image readers use (others are read as images too, by content).
@@ -490,7 +491,7 @@ def _read_yaml(path: Path) -> MapLayers:
     # ``cell_size`` is our extension: the map's own planning cell size.
     cell_size = doc.get("cell_size")
     if cell_size is not None:
-        cell_size = positive(_yaml_number(doc, "cell_size"), "cell_size", MapError)
+        cell_size = CELL_SIZE.parse(_yaml_number(doc, "cell_size"), "cell_size", MapError)
     return MapLayers(
         occupied,
         unknown if unknown.any() else None,

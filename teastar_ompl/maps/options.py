@@ -1,6 +1,9 @@
 """The map options every kind of map file takes, declared once (`GridMap.load`'s keywords, the
 ``teastar`` command's ``--unknown``, ``--cell-size`` and ``--robot-radius``, and a problem
-file's ``[map_options]``)."""
+file's ``[map_options]``).
+
+Lengths are bounded at 1e9 world units, far beyond any map in any unit: a cell or a robot
+larger than the map it is on means a mistyped value."""
 
 from __future__ import annotations
 
@@ -25,6 +28,7 @@ CELL_SIZE = Setting(
     float,
     low=0.0,
     low_open=True,
+    high=1e9,
 )
 ROBOT_RADIUS = Setting(
     "robot_radius",
@@ -33,6 +37,7 @@ ROBOT_RADIUS = Setting(
     "paths keep that clearance",
     float,
     low=0.0,
+    high=1e9,
 )
 
 MAP_OPTIONS: tuple[Setting, ...] = (UNKNOWN, CELL_SIZE, ROBOT_RADIUS)

@@ -17,6 +17,7 @@ def coarsen_cells(cells: np.ndarray, k: int) -> np.ndarray:
     beyond the map). No array larger than the input is made, whatever k.
     """
     height, width = cells.shape
+    k = min(k, max(height, width))  # a larger k merges the same single block
     rows, cols = -(-height // k), -(-width // k)
     # Row starts counted from the bottom: the last coarse row ends at the map's last row.
     row_starts = np.maximum(height - k * np.arange(rows, 0, -1), 0)
@@ -43,7 +44,7 @@ def squared_centre_distance(occupied: np.ndarray) -> np.ndarray:
 def within_centre_distance(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
     """Cells whose centre lies within ``radius_cells`` (inclusive, to 1e-9 relative) of an
     occupied cell's centre, occupied cells included."""
-    reach = radius_cells**2 * (1 + 1e-9)
+    reach = _within_map(occupied, radius_cells) ** 2 * (1 + 1e-9)
     return occupied | (squared_centre_distance(occupied) <= reach)
 
 
@@ -61,7 +62,16 @@ def closer_than(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
     if radius_cells <= 0 or not occupied.any():
         return occupied.copy()
     grown = cv2.dilate(occupied.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
-    return occupied | (squared_centre_distance(grown) < radius_cells**2 * (1 - 1e-9))
+    reach = _within_map(occupied, radius_cells) ** 2 * (1 - 1e-9)
+    return occupied | (squared_centre_distance(grown) < reach)
+
+
+def _within_map(cells: np.ndarray, radius_cells: float) -> float:
+    """``radius_cells``, or a smaller radius that reaches as far on ``cells``: no two cells are
+    more than height + width apart, so any radius past that blocks what it does (and a huge
+    radius's square would overflow)."""
+    height, width = cells.shape
+    return min(float(radius_cells), float(height + width + 2))
 
 
 def rotate_points(points: np.ndarray, yaw: float) -> np.ndarray:
