@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import DATA
 
 from teastar_ompl.errors import QueryError, TeastarError
 from teastar_ompl.maps import GridMap
@@ -16,8 +16,6 @@ from teastar_ompl.search.batch import MODES, solve_many
 from teastar_ompl.search.jps_search import JpsSearch, jps
 from teastar_ompl.search.line_of_sight import trace_centres
 from teastar_ompl.search.teastar_search import switch_index
-
-DATA = Path(__file__).parent / "data" / "movingai"
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-from conftest import DATA
+from conftest import DATA, ROOT
 
 from teastar_ompl.cli import main
 from teastar_ompl.maps import GridMap
@@ -382,7 +382,7 @@ def test_exit_codes_are_distinct_and_documented() -> None:
     assert codes == [cli.EXIT_OK, cli.EXIT_NO_PATH, cli.EXIT_BAD_INPUT, cli.EXIT_PARTIAL, 130]
     assert len(set(codes)) == len(codes)
     epilog = cli.build_parser().epilog
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    readme = (ROOT / "README.md").read_text()
     exits = readme[readme.index("Exit codes") :]
     for code, what in cli.EXIT_CODES:
         assert f"{code} {what}" in epilog

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import itertools
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import DATA, SHARED
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.sparse import coo_matrix
@@ -24,8 +24,7 @@ from teastar_ompl.search.jps_search import JpsSearch, jps, jps_begin, jps_run
 from teastar_ompl.search.polyline import polyline_length, turning_points
 from teastar_ompl.search.teastar_search import switch_search
 
-DATA = Path(__file__).parent / "data" / "movingai"
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "benchdata" / "movingai"
+MOVINGAI = SHARED / "movingai"  # the shared Moving AI benchmark maps
 SHARED_MAPS = ("arena2", "maze512-1-0", "random512-10-0", "AcrosstheCape", "Berlin_0_1024")
 MOVES = [(dc, dr) for dc in (-1, 0, 1) for dr in (-1, 0, 1) if dc or dr]
 
@@ -249,12 +248,12 @@ def test_a_heap_of_one_entry_a_free_cell_is_enough() -> None:
 
 # -- all shared scenarios (slow) ----------------------------------------------------------------
 @pytest.mark.slow
-@pytest.mark.skipif(not SHARED.is_dir(), reason="shared Moving AI benchmark data not present")
+@pytest.mark.skipif(not MOVINGAI.is_dir(), reason="shared Moving AI benchmark data not present")
 @pytest.mark.parametrize("name", SHARED_MAPS)
 def test_jps_equals_astar_on_every_shared_scenario(name: str) -> None:
-    occ = GridMap.load(SHARED / f"{name}.map").occupied
+    occ = GridMap.load(MOVINGAI / f"{name}.map").occupied
     grid = SearchGrid(occ)
-    scenarios = read_scenarios(SHARED / f"{name}.map.scen")
+    scenarios = read_scenarios(MOVINGAI / f"{name}.map.scen")
     queries = np.array([[*s.start, *s.goal] for s in scenarios])
     fast = solve_many(grid, queries, "jps").lengths
     best = solve_many(grid, queries, "astar").lengths

@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import gc
 import io
+import math
 import subprocess
 import sys
 from collections.abc import Sequence
@@ -16,18 +17,24 @@ import ompl.geometric as og
 import ompl.tools as ot
 import ompl.util as ou
 import pytest
-from conftest import DATA, rows
+from conftest import DATA, ROOT, rows
 
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps import GridMap, read_scenarios
 from teastar_ompl.planners import GridAstar, TEAstar, make_setup, set_query
 from teastar_ompl.planners.benchmark_extras import record_extras
+from teastar_ompl.planning import plan
 
 ou.setLogLevel(ou.LOG_NONE)
 
 ARENA = GridMap.load(DATA / "arena2.map")
 SCENARIO = read_scenarios(DATA / "arena2.map.scen")[600]
 RUNS = 3
+
+
+def _start() -> tuple[float, float]:
+    (sx, sy), _ = ARENA.cell_centers([SCENARIO.start, SCENARIO.goal])
+    return float(sx), float(sy)
 
 
 def _query(ss: og.SimpleSetup) -> None:
@@ -111,18 +118,23 @@ def test_database_has_our_extras(benchmark_db: tuple) -> None:
     db, _, _ = benchmark_db
     ours = rows(
         db,
-        "SELECT plannerConfigs.name, grid_expansions, grid_search_time, teastar_mode, "
-        "teastar_straight_length, teastar_switch_x, teastar_switch_y, teastar_astar_time, "
-        "solution_length FROM runs "
+        "SELECT plannerConfigs.name, grid_expansions, grid_search_time, grid_solve_time, "
+        "runs.time, teastar_mode, teastar_straight_length, teastar_switch_x, teastar_switch_y, "
+        "teastar_astar_time, solution_length FROM runs "
         "JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id "
         "WHERE plannerConfigs.name IN ('geometric_TEAstar', 'geometric_GridAstar')",
     )
     assert len(ours) == 2 * RUNS
-    for name, expansions, search_time, mode, straight, sx, sy, astar_time, length in ours:
-        assert expansions > 0 and search_time >= 0
+    switch = plan(ARENA, *ARENA.cell_centers([SCENARIO.start, SCENARIO.goal]), "teastar").switch
+    for row in ours:
+        name, expansions, search_time, solve_time, ompl_time, mode, straight, sx, sy = row[:9]
+        astar_time, length = row[9:]
+        # the search runs inside our solve, which runs inside OMPL's timed call
+        assert expansions > 0 and 0 < search_time <= solve_time <= ompl_time
         if name == "geometric_TEAstar":
-            assert mode == "switched"
-            assert straight > 0 and sx is not None and sy is not None and astar_time >= 0
+            assert mode == "switched" and (sx, sy) == pytest.approx(switch)
+            assert straight == pytest.approx(math.dist(_start(), switch))
+            assert 0 < astar_time <= search_time  # the search from S is one of its phases
         else:
             assert mode is None and straight is None
             assert length == pytest.approx(SCENARIO.optimal_length, abs=1e-3)
@@ -198,6 +210,7 @@ import ompl.geometric as og, ompl.tools as ot, ompl.util as ou
 from teastar_ompl.maps import GridMap
 from teastar_ompl.planners import TEAstar, make_setup, set_query
 from teastar_ompl.planners.benchmark_extras import record_extras
+from teastar_ompl.planning import plan
 ou.setLogLevel(ou.LOG_NONE)
 ss = make_setup(GridMap.load({str(DATA / "arena2.map")!r}))
 set_query(ss, (100.5, 100.5), (200.5, 150.5))
@@ -212,9 +225,8 @@ bench.saveResultsToFile({str(tmp_path / "leaks.log")!r})
 del bench, planners, p, ss, si
 gc.collect()
 """
-    root = Path(__file__).resolve().parents[1]
     done = subprocess.run(
-        [sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=300
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300
     )
     assert done.returncode == 0, done.stderr
     assert "leaked" not in done.stderr, done.stderr[:2000]

@@ -17,7 +17,7 @@ import ompl.base as ob
 import ompl.geometric as og
 import ompl.util as ou
 import pytest
-from conftest import DATA
+from conftest import DATA, ROOT
 
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps import GridMap, read_scenarios
@@ -164,8 +164,16 @@ def test_teastar_straight_and_switched_extras() -> None:
     sx, sy = float(run["teastar switch x REAL"]), float(run["teastar switch y REAL"])
     assert (sx, sy) == pytest.approx(world(grid_map, (29, 20)))  # the cell before the wall
     assert float(run["teastar straight length REAL"]) == pytest.approx(0.5 * 24)
-    for phase in ("proximity", "projection", "collision", "astar"):
-        assert float(run[f"teastar {phase} time REAL"]) >= 0
+    phases = {
+        key: float(value)
+        for key, value in run.items()
+        if key.startswith("teastar ") and key.endswith(" time REAL")
+    }
+    for phase in ("proximity", "projection", "collision", "astar"):  # each ran: it took time
+        assert phases[f"teastar {phase} time REAL"] > 0
+    search_s, solve_s = float(run["grid search time REAL"]), float(run["grid solve time REAL"])
+    assert sum(phases.values()) == pytest.approx(search_s)  # the search's time: its phases'
+    assert search_s <= solve_s  # and it runs inside the solve
     assert int(run["grid expansions INTEGER"]) > 0
     assert_pixel_valid(ss, grid_map)
     ss.clear()
@@ -607,8 +615,7 @@ def test_import_does_not_load_ompl() -> None:
         "assert 'ompl' in sys.modules\n"
         "from teastar_ompl import GridAstar, make_setup, set_query\n"
     )
-    root = Path(__file__).resolve().parents[1]
     done = subprocess.run(
-        [sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120
     )
     assert done.returncode == 0, done.stderr

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT, SHARED
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
@@ -36,8 +37,7 @@ from teastar_ompl.plotting import (
     save_figure,
 )
 
-ROOT = Path(__file__).parent.parent
-TURTLEBOT = Path("/work/shared/benchdata/ros-maps/turtlebot3_world.yaml")
+TURTLEBOT = SHARED / "ros-maps" / "turtlebot3_world.yaml"
 needs_turtlebot = pytest.mark.skipif(not TURTLEBOT.is_file(), reason="no TurtleBot3 map here")
 DPI = 110  # save_figure's
 PAD_INCHES = 0.1  # matplotlib's savefig.pad_inches with bbox_inches="tight"

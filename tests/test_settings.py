@@ -8,6 +8,7 @@ import argparse
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
 from teastar_ompl.bench import run_settings
 from teastar_ompl.bench.problems import load_problem
@@ -118,7 +119,7 @@ def test_every_kernel_setting_reaches_every_entry_point(tmp_path: Path) -> None:
     from teastar_ompl.planners.registry import PLANNER_FACTORIES
     from teastar_ompl.planning import run_search
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    readme = (ROOT / "README.md").read_text()
     planner_of = {
         "astar": "GridAstar",
         "jps": "GridJPS",

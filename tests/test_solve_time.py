@@ -3,14 +3,14 @@
 OMPL's Benchmark ``time`` adds up to a millisecond of waiting for its termination
 condition's thread to every run; ``solve time`` is the planner's own work. These tests run
 real benchmarks and check that ``solve time`` is there for every run, agrees with the
-planners' own clocks, and ranks TEA* and grid A* as their kernels rank them.
+planners' own clocks, and holds the search's time. Whether solve time ranks TEA* and grid A*
+as their kernels rank them is a timing claim: `benchmarks/bench_solve_time.py` measures it.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-import statistics
 from pathlib import Path
 
 import numpy as np
@@ -72,67 +72,29 @@ def bench(tmp_path: Path, problem: Path, planners: str, runs: int, **options: ob
     return outcome.db
 
 
-def medians(db: Path, column: str) -> dict[tuple[str, str], float]:
-    """Median of ``column`` per (planner, case)."""
-    groups: dict[tuple[str, str], list[float]] = {}
-    index = {"time": 2, "solve_time": 3, "grid_solve_time": 4, "grid_search_time": 5}[column]
-    for row in rows(db, PER_RUN):
-        if row[index] is not None:
-            key = (row[0].removeprefix("geometric_"), row[1])
-            groups.setdefault(key, []).append(row[index])
-    return {key: statistics.median(values) for key, values in groups.items()}
+PAPER_RUNS = 3
 
 
 @pytest.fixture(scope="module")
 def paper_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The paper's cases, every planner 3 runs of 0.2 s (PRM and RRTConnect's solve
+    times come from our validity checks, so they need a few runs, not a long one)."""
     folder = tmp_path_factory.mktemp("paper")
-    return bench(folder, resolve("paper-cases", "maps"), OURS_AND_OMPLS, runs=30, time_limit=1.0)
+    problem = resolve("paper-cases", "maps")
+    return bench(folder, problem, OURS_AND_OMPLS, runs=PAPER_RUNS, time_limit=0.2)
 
 
 def test_every_run_of_every_planner_has_a_solve_time(paper_db: Path) -> None:
     runs = rows(paper_db, PER_RUN)
-    assert len(runs) == 4 * 6 * 30
-    for planner, case, time, solve, grid_solve, _ in runs:
+    assert len(runs) == 4 * 6 * PAPER_RUNS
+    for planner, case, time, solve, grid_solve, grid_search in runs:
+        # OMPL's time holds the solve: its own measure stays as it was
         assert solve is not None and 0 < solve <= time, (planner, case, time, solve)
         if planner in ("geometric_TEAstar", "geometric_GridAstar"):
             assert solve == grid_solve  # ours: the whole solve call, timed inside it
+            assert 0 < grid_search <= grid_solve  # and the search runs inside the solve
         else:
-            assert grid_solve is None
-    # OMPL's own measure stays as it was: every run's time includes the thread artifact.
-    assert statistics.median(t - s for _, _, t, s, _, _ in runs) > 0
-
-
-@pytest.mark.parametrize("case", [f"case{i}" for i in range(1, 7)])
-def test_solve_time_ranks_the_paper_cases_as_the_kernels_do(paper_db: Path, case: str) -> None:
-    """Where the kernels differ clearly (by a third or more: a solve around the kernel costs
-    some tens of microseconds, which a loaded machine can double), solve time ranks the two
-    planners the same way."""
-    kernel = medians(paper_db, "grid_search_time")
-    solve = medians(paper_db, "solve_time")
-    tea, astar = kernel[("TEAstar", case)], kernel[("GridAstar", case)]
-    if max(tea, astar) < 1.35 * min(tea, astar):
-        pytest.skip(f"{case}: the kernels are within 35 % of each other ({tea:.2e}, {astar:.2e})")
-    assert (solve[("TEAstar", case)] < solve[("GridAstar", case)]) == (tea < astar)
-
-
-def test_solve_time_ranks_a_long_clear_diagonal(tmp_path: Path) -> None:
-    """On a 2000 x 2000 open map a 1900-cell diagonal is one straight line for TEA* and 1900
-    expansions for A*: TEA* is faster by solve time, as by kernel time."""
-    size = 2000
-    png = tmp_path / "open.png"
-    import cv2
-
-    cv2.imwrite(str(png), np.full((size, size), 255, np.uint8))
-    problem = tmp_path / "open.toml"
-    problem.write_text(
-        f'map = "open.png"\nruns = 7\ntime_limit = 2.0\n'
-        f"[cases.diagonal]\nstart = [50.5, 50.5]\ngoal = [{50.5 + 1900}, {50.5 + 1900}]\n"
-    )
-    db = bench(tmp_path, problem, OURS, runs=7)
-    kernel = medians(db, "grid_search_time")
-    solve = medians(db, "solve_time")
-    assert kernel[("TEAstar", "diagonal")] < kernel[("GridAstar", "diagonal")]
-    assert solve[("TEAstar", "diagonal")] < solve[("GridAstar", "diagonal")]
+            assert grid_solve is None and grid_search is None
 
 
 # -- SE2 ------------------------------------------------------------------------------------------
