@@ -157,10 +157,21 @@ def read_input(
     path: Path, error: type[TeastarError], text: bool = True, limit: int | None = None
 ) -> Any:
     """An input file's text (UTF-8), or its bytes; ``error`` ("<path>: ...", one line) for a
-    missing or unreadable file, a folder, text that is not UTF-8, or more than ``limit``
+    missing or unreadable file, a folder, anything else that is not a regular file (a FIFO
+    or a device would block or never end), text that is not UTF-8, or more than ``limit``
     bytes (when given; no more than that is read)."""
     try:
-        with open(path, "rb") as f:
+        # O_NONBLOCK: opening a FIFO for reading otherwise waits for a writer; the file's
+        # kind is then read from the open file itself, so it cannot change in between.
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+        with open(fd, "rb") as f:
+            mode = os.fstat(fd).st_mode
+            if stat.S_ISDIR(mode):
+                raise IsADirectoryError
+            if not stat.S_ISREG(mode):
+                kind = next((name for test, name in _KINDS if test(mode)), "a special file")
+                raise error(f"{path}: is {kind}; inputs are read only from regular files")
+            os.set_blocking(fd, True)
             data = f.read() if limit is None else f.read(limit + 1)
         if limit is not None and len(data) > limit:
             raise error(f"{path}: larger than {limit:,} bytes, more than a file of its kind holds")

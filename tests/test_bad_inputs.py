@@ -200,6 +200,23 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
         "none.pgm: no such file",
     ),
     "yaml not yaml": (lambda f: plan(text(f, "m.yaml", "image: [\n")), "not valid YAML"),
+    "png a FIFO": (
+        lambda f: plan(fifo(f, "m.png")),
+        "m.png: is a FIFO; inputs are read only from regular files",
+    ),
+    "movingai map a FIFO": (
+        lambda f: plan(fifo(f, "m.map")),
+        "m.map: is a FIFO; inputs are read only from regular files",
+    ),
+    "yaml a FIFO": (lambda f: plan(fifo(f, "m.yaml")), "m.yaml: is a FIFO"),
+    "yaml image a FIFO": (
+        lambda f: (fifo(f, "m.png"), plan(text(f, "m.yaml", YAML_OK)))[-1],
+        "m.png: is a FIFO; inputs are read only from regular files",
+    ),
+    "map a character device": (
+        lambda f: plan("/dev/zero"),
+        "/dev/zero: is a character device; inputs are read only from regular files",
+    ),
     "movingai bad header": (lambda f: plan(text(f, "m.map", "type hex\n")), "octile"),
     "movingai short": (
         lambda f: plan(text(f, "m.map", "type octile\nheight 3\nwidth 2\nmap\n..\n")),
@@ -358,6 +375,14 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     ),
     # -- scenario files
     "scen missing": (lambda f: ["scen", str(f / "none.scen")], "no such file"),
+    "scen a FIFO": (
+        lambda f: ["scen", str(fifo(f, "a.scen")), "--map", str(ARENA2)],
+        "a.scen: is a FIFO; inputs are read only from regular files",
+    ),
+    "scen map a FIFO": (
+        lambda f: ["scen", str(SCEN), "--map", str(fifo(f, "a.map"))],
+        "a.map: is a FIFO",
+    ),
     "scen bad version": (lambda f: ["scen", str(text(f, "a.scen", "version 9\n"))], "version"),
     "scen short row": (
         lambda f: [
@@ -380,6 +405,10 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     "scen weight 0.5": (lambda f: ["scen", str(SCEN), "--weight", "0.5"], "--weight"),
     # -- problem files
     "problem missing": (lambda f: ["bench", str(f / "p.toml"), "--planners", "paper"], "no such"),
+    "problem a FIFO": (
+        lambda f: [*bench(f)[:1], str(fifo(f, "q.toml")), *bench(f)[2:]],
+        "q.toml: is a FIFO; inputs are read only from regular files",
+    ),
     "problem malformed": (lambda f: bench(f, "map = "), "malformed TOML"),
     "problem unknown key": (lambda f: bench(f, "colour = 1\n" + GOOD_PROBLEM), "colour"),
     "problem without a map": (lambda f: bench(f, "[cases.a]\nstart=[1,1]\ngoal=[2,2]\n"), "map"),
@@ -504,6 +533,10 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     "planners missing": (
         lambda f: [*bench(f, GOOD_PROBLEM, "")[:3], str(f / "x.toml")],
         "no such file",
+    ),
+    "planners a FIFO": (
+        lambda f: [*bench(f)[:3], str(fifo(f, "t.toml")), *bench(f)[4:]],
+        "t.toml: is a FIFO; inputs are read only from regular files",
     ),
     "planners malformed": (lambda f: bench(f, GOOD_PROBLEM, "[planners"), "malformed"),
     "planners none": (lambda f: bench(f, GOOD_PROBLEM, 'name = "x"\n'), "no planners"),
