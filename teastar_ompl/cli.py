@@ -22,7 +22,7 @@ from typing import Any, NoReturn
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps.options import MAP_OPTIONS
 from teastar_ompl.search.settings import ALL_SETTINGS, KERNEL_SETTINGS, KERNELS
-from teastar_ompl.values import Setting, add_options, given_options
+from teastar_ompl.values import Setting, add_options, given_options, printable
 
 EXIT_OK = 0
 EXIT_NO_PATH = 1  # plan: the goal is unreachable; scen: some scenario has no path
@@ -58,7 +58,7 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         # "argument --time: --time must be ..." says the option's name once
         message = re.sub(r"^argument (\S+): (?=\1 )", "", message)
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {printable(message)}\n")
 
 
 def _point(text: str) -> tuple[float, float]:
@@ -260,7 +260,7 @@ def _cell_point(grid_map: Any, cell: tuple[float, float], name: str) -> tuple[fl
 def _print_plan(args: Any, grid_map: Any, result: Any, record: dict[str, Any], plot: Any) -> None:
     print(f"planner     {args.planner}")
     print(
-        f"map         {args.map} ({grid_map.width} x {grid_map.height} cells, "
+        f"map         {printable(args.map)} ({grid_map.width} x {grid_map.height} cells, "
         f"resolution {grid_map.resolution:g})"
     )
     if not result.solved:
@@ -276,7 +276,7 @@ def _print_plan(args: Any, grid_map: Any, result: Any, record: dict[str, Any], p
                 f"{record['straight_length']:.4f}"
             )
     if plot:
-        print(f"plot        {plot}")
+        print(f"plot        {printable(plot)}")
     if "first_use_s" in record:
         print(
             f"first use   {record['first_use_s']:.3f} s (loading the kernels, or compiling "
@@ -349,7 +349,8 @@ def _cmd_scen(args: argparse.Namespace) -> int:
             value = summary[key]
             if key == "beyond_length_bound":
                 value = f"{value} (longer than the optimum by more than {bound:g} %)"
-            print(f"{key:21} {value:.6g}" if isinstance(value, float) else f"{key:21} {value}")
+            shown = f"{value:.6g}" if isinstance(value, float) else printable(value)
+            print(f"{key:21} {shown}")
         if summary["shorter"]:
             print(
                 "(shorter than the optimum: any-angle segments (TEA*'s first, Theta*'s, "
@@ -367,7 +368,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     problem = _bundled_file(args.problem, "maps", "problem")
     markdown, out = reproduce(problem, args.out, runs=runs)
     print(markdown)
-    print(f"wrote {out / 'table2.csv'}, {out / 'table2.md'} and {out / 'figures'}/")
+    print(printable(f"wrote {out / 'table2.csv'}, {out / 'table2.md'} and {out / 'figures'}/"))
     return EXIT_OK
 
 
@@ -403,7 +404,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         progress=not args.quiet,
     )
     for case, error in outcome.failed.items():
-        print(f"teastar bench: experiment {case!r} failed: {error}", file=sys.stderr)
+        print(printable(f"teastar bench: experiment {case!r} failed: {error}"), file=sys.stderr)
     if outcome.db is None:
         print("teastar bench: no experiment finished; nothing to summarise", file=sys.stderr)
         return EXIT_PARTIAL
@@ -443,7 +444,7 @@ def _report(
         f"{len(outcome.failed)} failed; seed {outcome.seed} (--seed {outcome.seed} reproduces)"
     )
     plots = "" if args.no_plots else f" and {out / 'plots'}/"
-    print(f"wrote {outcome.db}, {out / 'summary.csv'}, {md_path}{plots}")
+    print(printable(f"wrote {outcome.db}, {out / 'summary.csv'}, {md_path}{plots}"))
 
 
 # -- teastar arena --------------------------------------------------------------------------------
@@ -453,7 +454,8 @@ def _cmd_arena(args: argparse.Namespace) -> int:
     db = find_database(args.dir)
     check_port(args.port)
     load_app(db)  # fails here, in one line, when Planner Arena is not installed
-    print(f"Planner Arena on http://{HOST}:{args.port}/ serving {db} (Ctrl-C stops)", flush=True)
+    serving = f"Planner Arena on http://{HOST}:{args.port}/ serving {db} (Ctrl-C stops)"
+    print(printable(serving), flush=True)
     serve(db, port=args.port)
     return EXIT_OK
 
@@ -603,10 +605,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.run(args)
     except TeastarError as exc:
-        print(f"teastar {args.command}: error: {_as_options(exc)}", file=sys.stderr)
+        message = printable(_as_options(exc))  # a file name need not be UTF-8
+        print(f"teastar {args.command}: error: {message}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:  # an output folder we may not write, a full disk
-        name = exc.filename or getattr(exc, "filename2", None) or "output"
+        name = printable(exc.filename or getattr(exc, "filename2", None) or "output")
         print(f"teastar {args.command}: error: {name}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except MemoryError:

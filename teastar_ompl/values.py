@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import math
 import numbers
+import os
 import re
 import reprlib
 from collections.abc import Iterable, Mapping, Sequence
@@ -48,6 +49,20 @@ def shown(value: Any) -> str:
 
 def _say(what: str, reason: str, value: Any) -> str:
     return reason if what == REASON_ONLY else f"{what} {reason}, got {shown(value)}"
+
+
+def printable(value: Any, errors: str = "backslashreplace") -> str:
+    """``value`` (a path, or any text) as text every UTF-8 stream and C++ string takes. Python
+    reads a file name that is not UTF-8 with each stray byte as a surrogate escape
+    (``b"caf\\xe9"`` as ``"caf\\udce9"``), which no UTF-8 writer accepts; here such a byte
+    reads ``\\xe9`` (``errors="replace"``: U+FFFD, for a label)."""
+    text = os.fspath(value) if isinstance(value, os.PathLike) else str(value)
+    if text.isascii():
+        return text
+    try:
+        return text.encode("utf-8", "surrogateescape").decode("utf-8", errors)
+    except UnicodeEncodeError:  # a surrogate that escapes no byte
+        return text.encode("utf-8", "replace" if errors == "replace" else errors).decode()
 
 
 # Control characters (C0, DEL, C1) break OMPL's line-based log and terminal output.

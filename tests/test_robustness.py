@@ -655,3 +655,54 @@ def test_a_damaged_image_prints_our_line_only(tmp_path: Path, damage: str) -> No
     done = command("plan", str(path), "--start", "1,1", "--goal", "2,2", timeout=120)
     assert done.returncode == 2
     assert done.stderr == f"teastar plan: error: {path}: not an image OpenCV can read\n"
+
+
+# -- issue 19: the hostile-input campaign's findings --------------------------------------------
+def utf8_command(folder: Path, *argv: bytes, timeout: float = 300) -> subprocess.CompletedProcess:
+    """``teastar ...`` with byte arguments, its streams strict UTF-8 (PYTHONIOENCODING)."""
+    code = b"from teastar_ompl.cli import run; run()"
+    env = {**os.environ, "PYTHONIOENCODING": "utf-8"}
+    return subprocess.run(
+        [os.fsencode(sys.executable), b"-c", code, *argv],
+        capture_output=True,
+        cwd=folder,
+        env=env,
+        timeout=timeout,
+    )
+
+
+def test_file_names_that_are_not_utf8_are_printed_not_fatal(tmp_path: Path) -> None:
+    import cv2
+    import numpy as np
+
+    cv2.imwrite(str(tmp_path / "m.png"), np.full((8, 8), 255, np.uint8))
+    os.rename(tmp_path / "m.png", os.path.join(os.fsencode(tmp_path), b"caf\xe9.png"))
+    os.symlink(DATA / "arena2.map", os.path.join(os.fsencode(tmp_path), b"ar\xe9na.map"))
+    (tmp_path / "bad.png").write_bytes(b"no image")
+    os.rename(tmp_path / "bad.png", os.path.join(os.fsencode(tmp_path), b"bad\xe9.png"))
+    query = (b"--start", b"1.5,1.5", b"--goal", b"6.5,6.5")
+
+    done = utf8_command(tmp_path, b"plan", b"caf\xe9.png", *query, b"--plot", b"p\xe9.png")
+    assert done.returncode == 0, done.stderr
+    assert b"map         caf\\xe9.png (8 x 8 cells" in done.stdout
+    assert b"plot        p\\xe9.png" in done.stdout and (tmp_path / "p\udce9.png").is_file()
+
+    done = utf8_command(tmp_path, b"plan", b"bad\xe9.png", *query)
+    assert (done.returncode, done.stdout) == (2, b"")
+    assert done.stderr == b"teastar plan: error: bad\\xe9.png: not an image OpenCV can read\n"
+
+    scen = (DATA / "arena2.map.scen").read_text().splitlines()[:6]
+    (tmp_path / "a.scen").write_text("\n".join(scen) + "\n")
+    done = utf8_command(tmp_path, b"scen", b"a.scen", b"--map", b"ar\xe9na.map")
+    assert done.returncode == 0, done.stderr
+    assert b"map                   ar\\xe9na.map\n" in done.stdout and done.stderr == b""
+
+    (tmp_path / "s.toml").write_text(PLANNERS.split("[planners.RRT")[0])
+    problem = 'map = "arena2.map"\n[cases.a]\nstart = [11.5, 101.5]\ngoal = [273.5, 1.5]\n'
+    (tmp_path / "arena2.map").symlink_to(DATA / "arena2.map")
+    (tmp_path / "p.toml").write_text(problem)
+    os.rename(tmp_path / "p.toml", os.path.join(os.fsencode(tmp_path), b"pr\xe9.toml"))
+    argv = (b"bench", b"pr\xe9.toml", b"--planners", b"s.toml", b"--out", b"o\xe9", b"--quiet")
+    done = utf8_command(tmp_path, *argv, b"--no-plots", b"--runs", b"1")
+    assert done.returncode == 0, done.stderr
+    assert b"wrote o\\xe9/benchmark.db, o\\xe9/summary.csv" in done.stdout

@@ -38,6 +38,7 @@ from teastar_ompl.bench.planner_sets import PlannerSpec
 from teastar_ompl.bench.problems import Case, Problem, extra_column
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps.grid_map import GridMap
+from teastar_ompl.values import printable
 
 #: Seconds between the progress samples OMPL takes of planners that report progress.
 PROGRESS_INTERVAL = 0.05
@@ -112,7 +113,7 @@ def _parameters(task: ExperimentTask) -> list[tuple[str, str, str]]:
     case = task.case
     params = [
         ("problem", "VARCHAR(512)", task.problem.name),
-        ("map", "VARCHAR(512)", task.problem.map_path.name),
+        ("map", "VARCHAR(512)", printable(task.problem.map_path.name, "replace")),
         ("case_name", "VARCHAR(512)", case.name),
         ("start_x", "REAL", repr(case.start[0])),
         ("start_y", "REAL", repr(case.start[1])),

@@ -20,7 +20,7 @@ from typing import Any
 
 from teastar_ompl.errors import BenchFileError, TeastarError
 from teastar_ompl.files import read_toml
-from teastar_ompl.values import text
+from teastar_ompl.values import printable, text
 
 
 @dataclass(frozen=True)
@@ -66,7 +66,8 @@ def load_planner_set(path: str | Path, check: bool = True) -> PlannerSet:
             if isinstance(value, str):
                 text(value, f"{path}: planner {label!r}: {key}", BenchFileError)
         specs.append(PlannerSpec(label, spec["type"], settings))
-    name = text(str(doc.get("name", path.stem)), f"{path}: name", BenchFileError)
+    name = doc.get("name", printable(path.stem, "replace"))  # a file name may not be UTF-8
+    name = text(str(name), f"{path}: name", BenchFileError)
     planner_set = PlannerSet(name, path, tuple(specs))
     if check:
         check_planners(planner_set)

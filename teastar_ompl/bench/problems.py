@@ -37,7 +37,7 @@ from teastar_ompl.maps.scenarios import (
     sample_scenarios,
 )
 from teastar_ompl.planning import query_cell
-from teastar_ompl.values import MAX_NAME, point, positive, safe_name, shown, text
+from teastar_ompl.values import MAX_NAME, point, positive, printable, safe_name, shown, text
 
 _TOP_KEYS = {
     "name",
@@ -150,7 +150,9 @@ def _toml_problem(path: Path) -> Problem:
         cases.append(Case(name, start, goal, extra))
     where = f"{path}:"
     return Problem(
-        name=safe_name(doc.get("name", path.stem), f"{where} name", BenchFileError),
+        name=safe_name(
+            doc.get("name", printable(path.stem, "replace")), f"{where} name", BenchFileError
+        ),
         source=path,
         map_path=map_path,
         map_options=dict(options),

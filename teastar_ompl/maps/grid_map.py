@@ -23,7 +23,7 @@ import numpy as np
 from teastar_ompl.errors import MapError
 from teastar_ompl.maps import loaders, transforms
 from teastar_ompl.maps.options import MAP_OPTIONS, split_options
-from teastar_ompl.values import parse_settings, positive, real
+from teastar_ompl.values import parse_settings, positive, printable, real
 
 
 def _frozen_mask(mask: Any, shape: tuple[int, ...], what: str) -> np.ndarray | None:
@@ -133,9 +133,8 @@ class GridMap:
             occupied = layers.occupied
             if layers.unknown is not None and common["unknown"] == "occupied":
                 occupied = occupied | layers.unknown
-            grid = cls(
-                occupied, layers.resolution, layers.origin, path.stem, layers.yaw, layers.unknown
-            )
+            name = printable(path.stem)  # a label: a file name need not be UTF-8
+            grid = cls(occupied, layers.resolution, layers.origin, name, layers.yaw, layers.unknown)
             cell_size = common["cell_size"] or layers.cell_size
             if cell_size is not None:
                 grid = grid.coarsen(cell_size)
