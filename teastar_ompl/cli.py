@@ -620,11 +620,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
+def _without_scipy() -> None:
+    """Keep scipy out of this process. numba, when scipy is installed, imports scipy.linalg
+    as its target loads (for np.dot and np.linalg in nopython code, which our kernels do not
+    use): 0.3 s of the 1 s of CPU ``teastar plan`` takes. Only the command's own process
+    goes without it (`run`, not `main`): a program that calls `main` keeps its scipy."""
+    sys.modules.setdefault("scipy", None)  # None: ``import scipy`` raises ImportError
+
+
 def run() -> None:
     """The console entry point: `main`, then an exit that skips the interpreter's teardown
     once OMPL is loaded (nanobind would print a leak report for objects OMPL's wheel never
     frees; everything of ours is flushed and closed by then)."""
     signal.signal(signal.SIGTERM, _terminate)
+    if sys.argv[1:2] in (["plan"], ["scen"]):
+        _without_scipy()
     code = main()
     if "ompl" in sys.modules:
         sys.stdout.flush()

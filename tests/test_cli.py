@@ -425,3 +425,29 @@ def test_exit_code_of_a_partial_benchmark(capsys, tmp_path: Path, monkeypatch) -
     assert code == cli.EXIT_PARTIAL == 3, (out, err)
     assert "experiment 'broken' failed: RuntimeError: disk on fire" in err
     assert (tmp_path / "o" / "benchmark.db").is_file() and "1 failed" in out
+
+
+# -- start-up -------------------------------------------------------------------------------------
+def test_plan_loads_only_what_it_uses() -> None:
+    """``teastar plan`` on a Moving AI map, as a command: no scipy (numba would pull in
+    scipy.linalg), no OpenCV (images and robot radii only), no matplotlib, no OMPL; a program
+    that calls `main` keeps its scipy."""
+    code = (
+        "import sys\n"
+        "from teastar_ompl import cli\n"
+        "def report(code):\n"
+        "    loaded = [m for m in ('scipy', 'cv2', 'matplotlib', 'ompl', 'numba')\n"
+        "              if sys.modules.get(m) is not None]\n"
+        "    print(' '.join(loaded))\n"
+        "    raise SystemExit(code)\n"
+        "sys.exit = report\n"
+        "sys.argv = ['teastar', *sys.argv[1:]]\n"
+        "cli.run()\n"
+    )
+    argv = ["plan", str(ARENA2), "--start", "11.5,101.5", "--goal", "273.5,1.5", "--json"]
+    done = subprocess.run(
+        [sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    *_, loaded = done.stdout.splitlines()
+    assert loaded == "numba"

@@ -4,7 +4,9 @@
 file OpenCV can decode as an image; `GridMap.load` builds the map and applies the options
 every kind takes (``unknown``, ``cell_size``, ``robot_radius``). Every failure is a one-line
 :class:`~teastar_ompl.errors.MapError` that starts with the file's path. These readers know
-nothing of `GridMap` (which calls them), so the two make no import circle.
+nothing of `GridMap` (which calls them), so the two make no import circle. OpenCV, PyYAML and
+Shapely are imported by the readers that use them: a Moving AI map loads without any of the
+three (a tenth of a second of ``teastar scen``'s start-up).
 
 Options by kind:
 
@@ -25,6 +27,7 @@ Options by kind:
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import math
 import os
@@ -33,9 +36,7 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any, NamedTuple
 
-import cv2
 import numpy as np
-import yaml
 
 from teastar_ompl import bundled
 from teastar_ompl.errors import MapError, TeastarError
@@ -258,6 +259,8 @@ def _read_image(
     negate = boolean(negate, "negate", MapError)  # "false" is a word, not a true value
     gray = _read_gray(path)
     if otsu:
+        import cv2
+
         level, _ = cv2.threshold(gray, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
     occupied = gray <= level
     if negate:
@@ -272,6 +275,8 @@ def _quiet_decoders() -> Iterator[None]:
     reported by our one-line error, and their lines before it would say it twice. OpenCV's
     level is set back after; file descriptor 2 is pointed at /dev/null for the call (libpng
     writes to it directly), where it can be."""
+    import cv2
+
     logging = cv2.utils.logging
     level = logging.getLogLevel()
     logging.setLogLevel(logging.LOG_LEVEL_SILENT)
@@ -347,6 +352,8 @@ def _read_gray(path: Path) -> np.ndarray:
     """The image at ``path`` as 8-bit gray; 16-bit is scaled down, floating point (EXR, PFM,
     HDR) read as 0..1, colour converted with OpenCV's luminance weights, and transparency
     composited over white (free space)."""
+    import cv2
+
     data = _read_bytes(path)
     if not data:
         raise MapError("empty file, not an image")
@@ -413,28 +420,35 @@ MAX_YAML_BYTES = 1_000_000
 MAX_YAML_NODES = 10_000
 
 
-class _MapYamlLoader(yaml.SafeLoader):
+@functools.cache
+def _map_yaml_loader() -> type:
     """YAML's safe loader without aliases and with a bounded number of values: a few hundred
     bytes of nested aliases ("billion laughs") expand to gigabytes, and a map YAML has no use
-    for them."""
+    for them. Made on first use, with PyYAML's import."""
+    import yaml
 
-    nodes = 0
+    class MapYamlLoader(yaml.SafeLoader):
+        nodes = 0
 
-    def compose_node(self, parent: Any, index: Any) -> Any:
-        mark = self.peek_event().start_mark
-        if self.check_event(yaml.AliasEvent):
-            raise MapError(f"line {mark.line + 1}: YAML aliases (*name) are not accepted")
-        self.nodes += 1
-        if self.nodes > MAX_YAML_NODES:
-            raise MapError(f"line {mark.line + 1}: more than {MAX_YAML_NODES:,} YAML values")
-        return super().compose_node(parent, index)
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            mark = self.peek_event().start_mark
+            if self.check_event(yaml.AliasEvent):
+                raise MapError(f"line {mark.line + 1}: YAML aliases (*name) are not accepted")
+            self.nodes += 1
+            if self.nodes > MAX_YAML_NODES:
+                raise MapError(f"line {mark.line + 1}: more than {MAX_YAML_NODES:,} YAML values")
+            return super().compose_node(parent, index)
+
+    return MapYamlLoader
 
 
 def _load_yaml(path: Path) -> Any:
-    """The YAML document at ``path``, read with `_MapYamlLoader`, at most `MAX_YAML_BYTES`."""
+    """The YAML document at ``path``, read with `_map_yaml_loader`, at most `MAX_YAML_BYTES`."""
+    import yaml
+
     data = read_input(path, MapError, text=False, limit=MAX_YAML_BYTES)
     try:
-        return yaml.load(data.decode("utf-8"), Loader=_MapYamlLoader)
+        return yaml.load(data.decode("utf-8"), Loader=_map_yaml_loader())
     except TeastarError:
         raise
     except (yaml.YAMLError, UnicodeDecodeError) as exc:

@@ -1,11 +1,11 @@
 """Cell arrays derived from cell arrays: coarser cells, obstacles grown for a disc robot,
 distance fields, rotations. Arrays only (H x W, row 0 at the top); `GridMap` wraps them in
-its world frame.
+its world frame. OpenCV is imported by the distance transforms that use it, so a map without
+a robot radius loads without it.
 """
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 
 
@@ -36,6 +36,8 @@ def squared_centre_distance(occupied: np.ndarray) -> np.ndarray:
     """
     if not occupied.any():
         return np.full(occupied.shape, np.inf)
+    import cv2
+
     free = (~occupied).astype(np.uint8)
     dist = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE).astype(np.float64)
     return np.rint(dist * dist)
@@ -61,6 +63,8 @@ def closer_than(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
     """
     if radius_cells <= 0 or not occupied.any():
         return occupied.copy()
+    import cv2
+
     grown = cv2.dilate(occupied.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
     reach = _within_map(occupied, radius_cells) ** 2 * (1 - 1e-9)
     return occupied | (squared_centre_distance(grown) < reach)
