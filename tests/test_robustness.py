@@ -706,3 +706,27 @@ def test_file_names_that_are_not_utf8_are_printed_not_fatal(tmp_path: Path) -> N
     done = utf8_command(tmp_path, *argv, b"--no-plots", b"--runs", b"1")
     assert done.returncode == 0, done.stderr
     assert b"wrote o\\xe9/benchmark.db, o\\xe9/summary.csv" in done.stdout
+
+
+@pytest.mark.parametrize("fmt", ["pdf", "png", "svg"])
+def test_a_plot_on_a_full_disk_is_one_line(tmp_path: Path, fmt: str) -> None:
+    """A full disk, as a file size limit (EFBIG) the command's process is given: matplotlib's
+    PDF writer, failing, raises an AttributeError as it closes that hides the OSError."""
+    import resource
+
+    def small_files() -> None:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (2000, 2000))
+
+    plot = tmp_path / f"p.{fmt}"
+    code = "from teastar_ompl.cli import run; run()"
+    query = ["--start", "91.5,206.5", "--goal", "91.5,150.5", "--plot", str(plot)]
+    done = subprocess.run(
+        [sys.executable, "-c", code, "plan", str(DATA / "arena2.map"), *query],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        preexec_fn=small_files,
+    )
+    assert (done.returncode, done.stdout) == (2, "")
+    assert done.stderr == f"teastar plan: error: {plot}: File too large\n"
+    assert list(tmp_path.iterdir()) == []

@@ -3,6 +3,7 @@ the target."""
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 from typing import Any
 
@@ -33,13 +34,18 @@ def figure_format(path: str | Path) -> str:
 def save_figure(fig: Figure, out: str | Path, *, dpi: float = 110) -> Path:
     """Write ``fig`` to ``out`` in the format of its extension (`figure_format`) on a white
     background (JPEG has no transparency); folders are made as needed, and the file is
-    written aside, then renamed over ``out``."""
+    written aside, then renamed over ``out``.
+
+    The picture is drawn in memory and then written: matplotlib's PDF writer, when a write
+    fails (a full disk), fails again as it closes and raises an AttributeError that hides the
+    OSError; our own write raises the OSError, which names the file."""
     fmt = figure_format(out)
     extra: dict[str, Any] = {"pil_kwargs": {"quality": 90}} if fmt in ("jpg", "jpeg") else {}
 
     def write(tmp: Path) -> None:
+        picture = io.BytesIO()
         fig.savefig(
-            tmp,
+            picture,
             format=fmt,
             dpi=dpi,
             bbox_inches="tight",
@@ -48,6 +54,7 @@ def save_figure(fig: Figure, out: str | Path, *, dpi: float = 110) -> Path:
             transparent=False,
             **extra,
         )
+        tmp.write_bytes(picture.getbuffer())
 
     return write_atomically(out, write)
 
