@@ -22,7 +22,7 @@ from typing import Any, NoReturn
 from teastar_ompl.errors import TeastarError
 from teastar_ompl.maps.options import MAP_OPTIONS
 from teastar_ompl.search.settings import ALL_SETTINGS, KERNEL_SETTINGS, KERNELS
-from teastar_ompl.values import Setting, add_options, given_options, printable
+from teastar_ompl.values import Setting, add_options, given_options, printable, shown
 
 EXIT_OK = 0
 EXIT_NO_PATH = 1  # plan: the goal is unreachable; scen: some scenario has no path
@@ -39,8 +39,14 @@ EXIT_CODES = (
 )
 #: Picture formats ``--plot`` writes, by the file's extension (matplotlib's writers).
 PLOT_FORMATS = ("png", "jpg", "jpeg", "svg", "pdf", "webp", "tif", "tiff", "eps")
-_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+# One way to match each number (digits, then an optional fraction), so a failed match is
+# linear in the text's length; \d+\.?\d* splits a run of digits every way before it fails.
+_NUMBER = re.compile(r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?")
 _POINT_OPTIONS = ("--start", "--goal")
+#: The longest X,Y text read: far more digits than a float holds.
+MAX_POINT_TEXT = 200
+#: The longest error message printed, in characters.
+MAX_MESSAGE = 1000
 #: ``teastar scen``'s length bound: the paper's worst TEA* path, 3.89 % over the optimum.
 LENGTH_BOUND = Setting(
     "length_bound",
@@ -58,10 +64,23 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         # "argument --time: --time must be ..." says the option's name once
         message = re.sub(r"^argument (\S+): (?=\1 )", "", message)
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {printable(message)}\n")
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {_said(message)}\n")
+
+
+def _said(message: str) -> str:
+    """An error message as printed: `printable`, and its middle cut when it is longer than
+    `MAX_MESSAGE` (a value or a path quoted whole can be megabytes)."""
+    if len(message) > MAX_MESSAGE:
+        message = message[: MAX_MESSAGE // 2] + " ... " + message[-MAX_MESSAGE // 2 :]
+    return printable(message)
 
 
 def _point(text: str) -> tuple[float, float]:
+    if len(text) > MAX_POINT_TEXT:
+        raise argparse.ArgumentTypeError(
+            f"expected X,Y (two numbers), got {len(text):,} characters "
+            f"(at most {MAX_POINT_TEXT}): {shown(text)}"
+        )
     parts = text.split(",")
     try:
         x, y = (float(p) for p in parts)
@@ -84,8 +103,8 @@ def join_point_arguments(argv: Sequence[str]) -> list[str]:
             nxt = argv[i + 1]
             pair = (
                 i + 2 < len(argv)
-                and re.fullmatch(_NUMBER, nxt)
-                and re.fullmatch(_NUMBER, argv[i + 2])
+                and _NUMBER.fullmatch(nxt[: MAX_POINT_TEXT + 1])
+                and _NUMBER.fullmatch(argv[i + 2][: MAX_POINT_TEXT + 1])
             )
             if pair:
                 out.append(f"{arg}={nxt},{argv[i + 2]}")
@@ -349,8 +368,8 @@ def _cmd_scen(args: argparse.Namespace) -> int:
             value = summary[key]
             if key == "beyond_length_bound":
                 value = f"{value} (longer than the optimum by more than {bound:g} %)"
-            shown = f"{value:.6g}" if isinstance(value, float) else printable(value)
-            print(f"{key:21} {shown}")
+            said = f"{value:.6g}" if isinstance(value, float) else printable(value)
+            print(f"{key:21} {said}")
         if summary["shorter"]:
             print(
                 "(shorter than the optimum: any-angle segments (TEA*'s first, Theta*'s, "
@@ -605,12 +624,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.run(args)
     except TeastarError as exc:
-        message = printable(_as_options(exc))  # a file name need not be UTF-8
-        print(f"teastar {args.command}: error: {message}", file=sys.stderr)
+        print(f"teastar {args.command}: error: {_said(_as_options(exc))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:  # an output folder we may not write, a full disk
-        name = printable(exc.filename or getattr(exc, "filename2", None) or "output")
-        print(f"teastar {args.command}: error: {name}: {exc.strerror or exc}", file=sys.stderr)
+        name = exc.filename or getattr(exc, "filename2", None) or "output"
+        message = _said(f"{name}: {exc.strerror or exc}")
+        print(f"teastar {args.command}: error: {message}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except MemoryError:
         print(f"teastar {args.command}: error: out of memory", file=sys.stderr)

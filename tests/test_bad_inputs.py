@@ -312,6 +312,23 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     ),
     "start not numbers": (lambda f: plan(image(f), start="1;2"), "X,Y"),
     "start nan": (lambda f: plan(image(f), start="nan,1"), "finite"),
+    "start of 10 MB": (
+        lambda f: plan(image(f), start="1" * 10**7),
+        "teastar plan: error: argument --start: expected X,Y (two numbers), got 10,000,000 "
+        "characters (at most 200): '111111111111111111111...1111111111111111111111'",
+    ),
+    "start of 100,000 digits, a comma and one": (
+        lambda f: plan(image(f), start="1" * 10**5 + ",1"),
+        "got 100,002 characters (at most 200)",
+    ),
+    "start as two arguments of 100,000 digits": (
+        lambda f: plan(image(f), "--goal", "2", "-" + "1" * 10**5, start="1,1"),
+        "argument --goal: expected X,Y (two numbers), got 100,003 characters",
+    ),
+    "planner a name of 10 MB": (
+        lambda f: plan(image(f), "--planner", "x" * 10**7),
+        "xxx ... xxx",
+    ),
     "goal inf": (lambda f: plan(image(f), goal="inf,1"), "finite"),
     "cell not whole": (lambda f: plan(image(f), "--cell", start="1.5,1"), "whole"),
     "cell outside": (lambda f: plan(image(f), "--cell", start="9,1"), "outside"),

@@ -730,3 +730,15 @@ def test_a_plot_on_a_full_disk_is_one_line(tmp_path: Path, fmt: str) -> None:
     assert (done.returncode, done.stdout) == (2, "")
     assert done.stderr == f"teastar plan: error: {plot}: File too large\n"
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_point_of_10_megabytes_is_refused_at_once(capsys) -> None:
+    """The point-argument joiner's number pattern matches each text one way only: a failed
+    match is linear, and no text past 200 characters is read as a point."""
+    start = time.perf_counter()
+    for text in ("1" * 10**7, "1" * 10**7 + ",1", "-" + "1" * 10**7):
+        code = main(["plan", str(DATA / "arena2.map"), "--start", text, "--goal", "2,2"])
+        assert code == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and len(err) < 300 and "at most 200" in err
+    assert time.perf_counter() - start < 3

@@ -15,7 +15,9 @@ import re
 
 _WHOLE = re.compile(r"[0-9]{1,9}")
 _SIGNED = re.compile(r"[-+]?[0-9]{1,18}")
-_NUMBER = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|[-+]?(?:inf|nan)")
+# Digits, then an optional fraction: one way to match, so a failed match is linear in the
+# line's length (``[0-9]+\.?[0-9]*`` splits a run of digits every way before it fails).
+_NUMBER = re.compile(r"[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|[-+]?(?:inf|nan)")
 
 
 class _Damaged(Exception):
