@@ -1,5 +1,6 @@
-"""What the benchmark scripts share: the machine line of a report, the code's revision, and
-writing a generated block between two markers of a markdown file.
+"""What the benchmark scripts share: statistics and their formatting (microseconds, medians
+with their spread, markdown tables, the load average), the machine line of a report, the
+code's revision, and writing a generated block between two markers of a markdown file.
 
 A sibling module, not a package (benchmarks/ is none): each script puts its own folder on
 ``sys.path`` before importing it.
@@ -7,15 +8,87 @@ A sibling module, not a package (benchmarks/ is none): each script puts its own 
 
 from __future__ import annotations
 
+import datetime
 import os
 import platform
+import shlex
+import statistics
 import subprocess
+import sys
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "benchmarks" / "README.md"
+
+
+clock = time.perf_counter
+
+
+# -- statistics and formatting -------------------------------------------------------------------
+def pct(xs: Sequence[float], q: float) -> float:
+    return float(np.percentile(np.asarray(xs, dtype=float), q))
+
+
+def med(xs: Sequence[float]) -> float:
+    return statistics.median(xs) if xs else float("nan")
+
+
+def us(seconds: float) -> str:
+    """Seconds as microseconds, with as many digits as they deserve."""
+    x = seconds * 1e6
+    if x != x:
+        return "n/a"
+    if abs(x) < 1:
+        return f"{x:.2f}"
+    if abs(x) < 10:
+        return f"{x:.1f}"
+    return f"{x:,.0f}"
+
+
+def spread(xs: Sequence[float], lo: float = 25, hi: float = 75) -> str:
+    """``median (p_lo-p_hi)`` in microseconds."""
+    if not xs:
+        return "n/a"
+    return f"{us(med(xs))} ({us(pct(xs, lo))}-{us(pct(xs, hi))})"
+
+
+def span(xs: Sequence[float]) -> str:
+    """``median (min-max)`` in microseconds."""
+    if not xs:
+        return "n/a"
+    return f"{us(med(xs))} ({us(min(xs))}-{us(max(xs))})"
+
+
+def load() -> float:
+    return os.getloadavg()[0]
+
+
+def load_line(before: float, after: float) -> str:
+    busy = " (above 1: other processes shared the 2 cores)" if max(before, after) > 1 else ""
+    return f"1-minute load average {before:.2f} before, {after:.2f} after{busy}."
+
+
+def table(header: Sequence[str], rows: Sequence[Sequence[str]], right: int = 1) -> str:
+    """A markdown table, columns from ``right`` on right-aligned."""
+    align = ["---" if i < right else "---:" for i in range(len(header))]
+    lines = [f"| {' | '.join(header)} |", f"|{'|'.join(align)}|"]
+    lines += [f"| {' | '.join(r)} |" for r in rows]
+    return "\n".join(lines)
+
+
+def measured(script: str, argv: Sequence[str] | None, minutes: float, paths: Sequence[str]) -> str:
+    """The line a generated block starts with: when, the command, how long, the revision."""
+    args = shlex.join(sys.argv[1:] if argv is None else list(argv))
+    command = f"PYTHONPATH=. python benchmarks/{script} {args}".strip()
+    return (
+        f"Measured {datetime.date.today().isoformat()} with `{command}` (run from the "
+        f"repository root; {minutes:.1f} min), at {revision(paths)}."
+    )
 
 
 def cpu_model() -> str:
@@ -83,3 +156,28 @@ def write_section(path: Path, begin: str, end: str, block: str, intro: str) -> N
     write_between(
         path, begin, end, block, lambda text: f"{text.rstrip()}\n\n{intro}{begin}\n{block}\n{end}\n"
     )
+
+
+def write_readme(
+    script: str,
+    argv: Sequence[str] | None,
+    started: float,
+    paths: Sequence[str],
+    text: str,
+    markers: tuple[str, str],
+    intro: str,
+) -> None:
+    """Write a script's tables ``text`` between its ``markers`` of benchmarks/README.md, under
+    the line saying how they were measured (`measured`, `machine`); ``started`` is the run's
+    ``perf_counter`` at its start; ``intro`` heads a section the README does not have yet."""
+    minutes = (time.perf_counter() - started) / 60
+    block = f"{measured(script, argv, minutes, paths)}\n\nMachine: {machine()}.\n\n{text}"
+    write_section(README, *markers, block, intro)
+
+
+def exit_now(code: int) -> NoReturn:
+    """Flush and exit without the interpreter's teardown: nanobind would report the OMPL
+    objects the wheel frees late."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)

@@ -1,392 +1,58 @@
-"""Where a planner solve's time goes: OMPL's termination-condition thread, and our overhead.
+"""Our part of a solve's time: what GridAstar and TEAstar cost outside their search, against
+a floor planner, and whether solve time ranks them as their kernels do.
 
-Not part of CI (under a minute on 2 cores). Three parts, every number a median of many
-repeats with its spread, the variants of a part interleaved (A B A B), the 1-minute load
-average printed with each table:
-
-A. **OMPL's part.** Fixed-work planners (a Python ``ob.Planner`` whose ``solve`` busy-waits
-   50 us, 200 us, 800 us or 3 ms, measured inside with ``time.perf_counter``, then adds a
-   two-state path and returns EXACT_SOLUTION) called seven ways; the artifact is the wall time
-   of the call minus the planner's own time. ``Planner::solve(double)`` uses a non-threaded
-   condition below 1 s and a threaded one from 1 s (a thread that sleeps in 1 ms steps and is
-   joined when the solve returns); ``Benchmark`` always calls ``solve(ptc, 0.1)`` (threaded),
-   so its ``time REAL`` is read against the own time the planner recorded for that run.
-B. **Ours.** GridAstar and TEAstar through ``make_setup`` + ``set_query`` + ``ss.solve(0.5)``
-   (no thread) on the six paper cases and on Moving AI queries of a 512 x 512 map. Each solve
-   records ``grid solve time REAL`` (the whole call, inside) and ``grid search time REAL``
-   (the search's own clock) in ``planner.last_run``; ours = solve - search (target: median
-   <= 30 us, 50 us allowed on this machine). Then its pieces, replayed outside the planner
-   with the same objects (setup, problem definition, input states, grid, search classes),
-   through public calls only: the script patches nothing, so it can be re-run on later code.
-   The replay times the operations as a solve does them today; once the planner stops doing
-   one, its row no longer belongs in the sum (the "left unexplained" row then goes negative).
-C. **Context.** OMPL's RRTConnect, and ours, on the paper cases: ``ss.solve(0.5)`` wall time
-   against the same planner's ``time REAL`` inside an ``ompl.tools.Benchmark``. In the same
-   Benchmarks, floor planners (`FloorPlanner`) that only read their query and add a path of
-   2, 9 or 76 states: the least a Python planner costs there, under ours.
+Each solve is ``make_setup`` + ``set_query`` + ``ss.solve(0.5)`` (no thread), on the six paper
+cases, on Moving AI queries of a 512 x 512 map and on one 1900-cell diagonal of an open
+2000 x 2000 map. A solve records ``grid solve time REAL`` (the whole call, timed inside) and
+``grid search time REAL`` (the search's own clock) in ``planner.last_run``; ours = solve -
+search. In the same rounds the floor planner (`_floor.FloorPlanner`: it only reads its query
+and adds a path of as many states as GridAstar's) gives the least a Python planner costs
+there. Planners and floor alternate query by query; everything goes through the public API.
+Not part of CI (about a minute).
 
 Usage (from the repository root)::
 
-    PYTHONPATH=. python benchmarks/bench_solve_time.py            # print the tables
-    PYTHONPATH=. python benchmarks/bench_solve_time.py --readme   # ... and write them
-        [--rounds 30] [--repeats 200] [--map-repeats 40] [--replays 100] [--queries 30]
-        [--map PATH.map] [--context-rounds 10] [--quick]
+    PYTHONPATH=. python benchmarks/bench_solve_time.py [--repeats 200] [--map-repeats 40]
+        [--queries 30] [--map PATH.map] [--readme] [--quick]
 
 ``--readme`` writes the tables between the ``bench_solve_time`` markers of
-benchmarks/README.md (under ``## Where a solve's time goes``); the rest of the file is left
-alone.
+benchmarks/README.md.
 """
 
 from __future__ import annotations
 
 import argparse
-import datetime
-import importlib.metadata
-import os
-import shlex
-import statistics
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
 import ompl.base as ob
 import ompl.geometric as og
-import ompl.tools as ot
 import ompl.util as ou
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _common  # a sibling module: benchmarks/ is no package
+import _common  # sibling modules: benchmarks/ is no package
+from _common import clock, med, spread, table, us
+from _floor import FloorPlanner
 
 from teastar_ompl import bundled
 from teastar_ompl.bench.problems import load_problem
 from teastar_ompl.maps import GridMap
 from teastar_ompl.maps.scenarios import read_scenarios, sample_scenarios
 from teastar_ompl.planners import GridAstar, TEAstar, make_setup, set_query
-from teastar_ompl.planners.space import Plane
-from teastar_ompl.planners.state_buffer import StateBuffer
-from teastar_ompl.planning import join_cell, search_grid
-from teastar_ompl.search import AstarSearch, SearchStatus, TeastarSearch
-from teastar_ompl.search.entry_points import compiled_entry
-from teastar_ompl.search.polyline import frame_points_writer
 
-README = Path(__file__).resolve().parent / "README.md"
 BEGIN = "<!-- bench_solve_time: begin (generated by benchmarks/bench_solve_time.py --readme) -->"
 END = "<!-- bench_solve_time: end -->"
 DEFAULT_MAP = _common.ROOT.parent / "shared" / "benchdata" / "movingai" / "random512-10-0.map"
-WORKS = (50e-6, 200e-6, 800e-6, 3e-3)  # the fixed-work planners' busy time, seconds
-# The floor planners' path states: none between start and goal, about the paper cases' median
-# (8-9), random512-10-0's median (76); and the memory a floor planner sweeps before it starts,
-# as a search would: none, and Berlin_0_1024's workspace (31 MB, about this machine's L3).
-FLOOR_STATES = (2, 9, 76)
-FLOOR_SWEEPS = (0, 31 << 20)
-TARGET, ALLOWED = 30e-6, 50e-6  # ours: median(solve - search)
 SOLVE_TIME = 0.5  # below 1 s: Planner::solve(double) makes no thread
-#: Search class of each planner's kernel (`GridPlanner.KERNEL`), for the replay of planners
-#: that do not name theirs in ``SEARCH``.
-SEARCHES = {"astar": AstarSearch, "teastar": TeastarSearch}
-clock = time.perf_counter
+WITHIN = 15e-6  # ours may cost this much more than the floor (issue 17)
+FLOOR = "floor"
 
 
-# -- statistics and formatting -------------------------------------------------------------------
-def pct(xs: Sequence[float], q: float) -> float:
-    return float(np.percentile(np.asarray(xs, dtype=float), q))
-
-
-def med(xs: Sequence[float]) -> float:
-    return statistics.median(xs) if xs else float("nan")
-
-
-def us(seconds: float) -> str:
-    """Seconds as microseconds, with as many digits as they deserve."""
-    x = seconds * 1e6
-    if x != x:
-        return "n/a"
-    if abs(x) < 1:
-        return f"{x:.2f}"
-    if abs(x) < 10:
-        return f"{x:.1f}"
-    return f"{x:,.0f}"
-
-
-def spread(xs: Sequence[float], lo: float = 25, hi: float = 75) -> str:
-    """``median (p_lo-p_hi)`` in microseconds."""
-    if not xs:
-        return "n/a"
-    return f"{us(med(xs))} ({us(pct(xs, lo))}-{us(pct(xs, hi))})"
-
-
-def span(xs: Sequence[float]) -> str:
-    """``median (min-max)`` in microseconds."""
-    if not xs:
-        return "n/a"
-    return f"{us(med(xs))} ({us(min(xs))}-{us(max(xs))})"
-
-
-def load() -> float:
-    return os.getloadavg()[0]
-
-
-def load_line(before: float, after: float) -> str:
-    busy = " (above 1: other processes shared the 2 cores)" if max(before, after) > 1 else ""
-    return f"1-minute load average {before:.2f} before, {after:.2f} after{busy}."
-
-
-def table(header: Sequence[str], rows: Sequence[Sequence[str]], right: int = 1) -> str:
-    """A markdown table, columns from ``right`` on right-aligned."""
-    align = ["---" if i < right else "---:" for i in range(len(header))]
-    lines = [f"| {' | '.join(header)} |", f"|{'|'.join(align)}|"]
-    lines += [f"| {' | '.join(r)} |" for r in rows]
-    return "\n".join(lines)
-
-
-# -- timing pieces -------------------------------------------------------------------------------
-def timer_floor(n: int = 5001) -> float:
-    """Median time of an empty timed region (one ``perf_counter`` pair)."""
-    xs = []
-    for _ in range(n):
-        t0 = clock()
-        xs.append(clock() - t0)
-    return med(xs)
-
-
-def _noop() -> None:
-    return None
-
-
-def time_calls(
-    fn: Callable[[], Any],
-    repeats: int,
-    inner: int = 1,
-    after: Callable[[], Any] | None = None,
-) -> list[float]:
-    """Seconds a call of ``fn()``: ``repeats`` samples of ``inner`` calls each, the cost of
-    timing ``inner`` calls of a no-op taken off; ``after`` runs untimed after each sample.
-    Results stay alive until the clock has stopped (their freeing is not timed)."""
-
-    def sample(f: Callable[[], Any]) -> float:
-        t0 = clock()
-        kept = [f() for _ in range(inner)]
-        t1 = clock()
-        del kept
-        if after is not None:
-            after()
-        return (t1 - t0) / inner
-
-    base = med([sample(_noop) for _ in range(max(50, repeats // 4))])
-    return [sample(fn) - base for _ in range(repeats)]
-
-
-# -- A: OMPL's part ------------------------------------------------------------------------------
-class FixedWork(ob.Planner):
-    """A planner whose solve busy-waits ``work`` seconds, adds a two-state path (start, goal)
-    and returns EXACT_SOLUTION; each call's own time (inside, ``perf_counter``) goes to
-    ``own``."""
-
-    def __init__(self, si: ob.SpaceInformation, work: float) -> None:
-        super().__init__(si, f"FixedWork{round(work * 1e6)}us")
-        self.work = work
-        self.own: list[float] = []
-        self.path = og.PathGeometric(si)
-        for x in (0.1, 0.9):
-            state = si.allocState()
-            state[0] = state[1] = x
-            self.path.append(state)
-
-    def clear(self) -> None:
-        super().clear()
-
-    def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
-        t0 = clock()
-        status = ob.PlannerStatus.EXACT_SOLUTION
-        try:
-            end = t0 + self.work
-            while clock() < end:
-                pass
-            self.getProblemDefinition().addSolutionPath(self.path, False, 0.0, self.getName())
-        except Exception:  # raising into C++ would abort the process
-            status = ob.PlannerStatus.CRASH
-        self.own.append(clock() - t0)
-        return ob.PlannerStatus(status)
-
-
-class FloorPlanner(ob.Planner):
-    """The least any Python planner does: read its start (`nextStart`, which calls the
-    validity checker back) and goal state, add a path of ``n`` states (the start, n - 2
-    copies of the goal and the goal, filled by a `StateBuffer` as ours are) and return
-    EXACT_SOLUTION; each call's own time goes to ``own``. Inside a Benchmark this is the floor
-    under any planner written in Python against this wheel. With ``sweep`` bytes, the solve
-    first writes to every cache line of an array that large, outside its own time, as a
-    search through a workspace of that size would (ours subtract the search's time)."""
-
-    def __init__(self, si: ob.SpaceInformation, n: int, sweep: np.ndarray | None = None) -> None:
-        swept = 0 if sweep is None else sweep.nbytes
-        super().__init__(si, f"Floor{n}s{swept >> 20}")
-        self.n = n
-        self.key = (n, swept)
-        self._si = si
-        self.buffer = StateBuffer(si, n)
-        self.sweep = sweep
-        self.own: list[float] = []
-
-    def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
-        if self.sweep is not None:
-            self.sweep[::8] += 1.0  # one write a 64-byte line
-        t0 = clock()
-        status = ob.PlannerStatus.EXACT_SOLUTION
-        try:
-            pdef = self.getProblemDefinition()
-            pis = self.getPlannerInputStates()
-            pis.restart()
-            start, goal = pis.nextStart(), pdef.getGoal().getState()
-            rows = self.buffer.rows
-            rows[0] = start[0], start[1]
-            rows[1 : self.n] = goal[0], goal[1]
-            path = og.PathGeometric(self._si, self.buffer.states(self.n))
-            pdef.addSolutionPath(path, False, 0.0, self.getName())
-        except Exception:  # raising into C++ would abort the process
-            status = ob.PlannerStatus.CRASH
-        self.own.append(clock() - t0)
-        return ob.PlannerStatus(status)
-
-
-def unit_setup() -> og.SimpleSetup:
-    """A SimpleSetup on the unit square, every state valid, start and goal set."""
-    space = ob.RealVectorStateSpace(2)
-    bounds = ob.RealVectorBounds(2)
-    bounds.setLow(0.0)
-    bounds.setHigh(1.0)
-    space.setBounds(bounds)
-    ss = og.SimpleSetup(space)
-    ss.setStateValidityChecker(lambda _state: True)
-    si = ss.getSpaceInformation()
-    start, goal = si.allocState(), si.allocState()
-    start[0] = start[1] = 0.1
-    goal[0] = goal[1] = 0.9
-    ss.setStartAndGoalStates(start, goal)
-    return ss
-
-
-#: The ways of calling a planner: (label, how OMPL ends it).
-WAYS = (
-    ("`ss.solve(0.5)`", "non-threaded (below 1 s)"),
-    ("`ss.solve(0.999)`", "non-threaded (below 1 s)"),
-    ("`ss.solve(1.0)`", "threaded, period 10 ms, 1 ms sleeps"),
-    ("`ss.solve(5.0)`", "threaded, period 50 ms, 1 ms sleeps"),
-    ("`planner.solve(timedPlannerTerminationCondition(5))`", "non-threaded"),
-    (
-        "`planner.solve(timedPlannerTerminationCondition(5, 0.1))`, then `del ptc`",
-        "threaded, period 100 ms, 1 ms sleeps",
-    ),
-    ("`ompl.tools.Benchmark`: `time REAL` - own", "`solve(ptc, 0.1)` in Benchmark's run thread"),
-)
-SS_TIMES = {0: 0.5, 1: 0.999, 2: 1.0, 3: 5.0}
-
-
-@dataclass
-class FixedWorkRig:
-    """One fixed-work level: a planner on its own SimpleSetup for the direct calls, another
-    with a Benchmark."""
-
-    work: float
-    ss: og.SimpleSetup = field(init=False)
-    planner: FixedWork = field(init=False)
-    bench_ss: og.SimpleSetup = field(init=False)
-    bench_planner: FixedWork = field(init=False)
-
-    def __post_init__(self) -> None:
-        self.ss = unit_setup()
-        self.planner = FixedWork(self.ss.getSpaceInformation(), self.work)
-        self.ss.setPlanner(self.planner)
-        self.ss.setup()
-        self.bench_ss = unit_setup()
-        self.bench_planner = FixedWork(self.bench_ss.getSpaceInformation(), self.work)
-
-    def direct(self, way: int) -> float:
-        """One call the given way; its artifact in seconds."""
-        ss, planner = self.ss, self.planner
-        ss.clear()  # no solutions pile up in the problem definition (untimed)
-        if way in SS_TIMES:
-            t = SS_TIMES[way]
-            t0 = clock()
-            ss.solve(t)
-            t1 = clock()
-        else:
-            t0 = clock()
-            if way == 4:
-                ptc = ob.timedPlannerTerminationCondition(5.0)
-            else:
-                ptc = ob.timedPlannerTerminationCondition(5.0, 0.1)
-            planner.solve(ptc)
-            del ptc  # the threaded one joins its thread here
-            t1 = clock()
-        return t1 - t0 - planner.own[-1]
-
-    def benchmark(self, runs: int) -> list[float]:
-        """``runs`` runs in a Benchmark; each run's ``time REAL`` minus its own time."""
-        bench = ot.Benchmark(self.bench_ss, "fixed_work")
-        bench.addPlanner(self.bench_planner)
-        done = len(self.bench_planner.own)
-        bench.benchmark(ot.Request(5.0, 4096.0, runs, 0.05, False, False, False))
-        own = self.bench_planner.own[done:]
-        recorded = bench.getRecordedExperimentData().planners[0].runs
-        times = [float(r.to_dict()["time REAL"]) for r in recorded]
-        if len(own) != len(times):
-            raise RuntimeError(f"Benchmark made {len(own)} solve calls for {len(times)} runs")
-        return [t - o for t, o in zip(times, own, strict=True)]
-
-
-def part_a(rounds: int, per_round: int) -> dict[str, Any]:
-    """Every way of calling each fixed-work planner: ``rounds`` rounds, in each round
-    ``per_round`` calls of every direct way (interleaved call by call, the order reversed
-    every other round) and one Benchmark of ``per_round`` runs."""
-    rigs = [FixedWorkRig(w) for w in WORKS]
-    samples = {(w, k): [] for w in WORKS for k in range(len(WAYS))}
-    bench_way = len(WAYS) - 1
-    direct = list(range(bench_way))
-    load0 = load()
-    for rig in rigs:  # one untimed call each way first
-        for way in direct:
-            rig.direct(way)
-        rig.benchmark(1)
-    for rnd in range(rounds):
-        for rig in rigs if rnd % 2 == 0 else rigs[::-1]:
-            order = direct if rnd % 2 == 0 else direct[::-1]
-            if rnd % 2:
-                samples[rig.work, bench_way] += rig.benchmark(per_round)
-            for _ in range(per_round):
-                for way in order:
-                    samples[rig.work, way].append(rig.direct(way))
-            if not rnd % 2:
-                samples[rig.work, bench_way] += rig.benchmark(per_round)
-    own = {w: [x - w for x in rig.planner.own] for w, rig in zip(WORKS, rigs, strict=True)}
-    return {"samples": samples, "load": (load0, load()), "n": rounds * per_round, "own": own}
-
-
-def report_a(a: dict[str, Any]) -> str:
-    header = ["way of calling", "termination condition"] + [f"{us(w)} us work" for w in WORKS]
-    rows = [
-        [label, how] + [span(a["samples"][w, k]) for w in WORKS]
-        for k, (label, how) in enumerate(WAYS)
-    ]
-    over = max(pct(xs, 50) for xs in a["own"].values())
-    return "\n".join(
-        [
-            f"**A. OMPL's part** (artifact = wall time of the call - the planner's own time; "
-            f"median (min-max) of {a['n']} calls a cell, us). {load_line(*a['load'])} "
-            f"The busy wait overshoots its target by at most {us(over)} us (median), which "
-            "is own time, not artifact.",
-            "",
-            table(header, rows, right=2),
-        ]
-    )
-
-
-# -- B: ours -------------------------------------------------------------------------------------
 @dataclass
 class Query:
     name: str
@@ -399,16 +65,16 @@ class Solves:
     """One planner's solves on one problem set."""
 
     ours: dict[str, list[float]] = field(default_factory=dict)  # query -> solve - search
-    solve: list[float] = field(default_factory=list)
-    search: list[float] = field(default_factory=list)
+    solve: dict[str, list[float]] = field(default_factory=dict)  # query -> solve
+    search: dict[str, list[float]] = field(default_factory=dict)  # query -> search
     outside: list[float] = field(default_factory=list)  # ss.solve wall - solve
-    polls: list[int] = field(default_factory=list)  # ptc polls (slices - 1)
-    cpu_share: list[float] = field(default_factory=list)  # thread CPU time / wall, ss.solve
-    halves: tuple[list[float], list[float]] = field(default_factory=lambda: ([], []))
     bad: int = 0  # solves that did not return EXACT_SOLUTION
 
     def all_ours(self) -> list[float]:
         return [x for xs in self.ours.values() for x in xs]
+
+    def all_search(self) -> list[float]:
+        return [x for xs in self.search.values() for x in xs]
 
 
 def prepare(ss: og.SimpleSetup, planner: Any, query: Query) -> None:
@@ -421,328 +87,38 @@ def prepare(ss: og.SimpleSetup, planner: Any, query: Query) -> None:
 
 
 def run_solves(
-    ss: og.SimpleSetup, planners: Sequence[Any], queries: Sequence[Query], repeats: int
+    ss: og.SimpleSetup,
+    planners: Sequence[Any],
+    queries: Sequence[Query],
+    repeats: int,
+    floors: dict[str, FloorPlanner] | None = None,
 ) -> dict[str, Solves]:
-    """``repeats`` passes over the queries, each query solved by every planner in turn (the
-    order alternating)."""
-    out = {p.getName(): Solves() for p in planners}
+    """``repeats`` passes over the queries, each query solved by every planner and its floor
+    (``floors[query.name]``) in turn, the order alternating."""
+    out = {name: Solves() for name in [p.getName() for p in planners] + [FLOOR]}
     for rep in range(repeats):
         for qi, query in enumerate(queries):
-            for planner in planners if (rep + qi) % 2 == 0 else planners[::-1]:
+            these = [*planners, *([floors[query.name]] if floors else [])]
+            for planner in these if (rep + qi) % 2 == 0 else these[::-1]:
                 prepare(ss, planner, query)
-                c0 = time.thread_time()
                 t0 = clock()
                 status = ss.solve(SOLVE_TIME)
                 wall = clock() - t0
-                cpu = time.thread_time() - c0
-                run = planner.last_run
-                rec = out[planner.getName()]
-                if status != ob.PlannerStatus.EXACT_SOLUTION or "grid search time REAL" not in run:
+                is_floor = isinstance(planner, FloorPlanner)
+                rec = out[FLOOR if is_floor else planner.getName()]
+                if status != ob.PlannerStatus.EXACT_SOLUTION:
                     rec.bad += 1
-                    continue
-                solve, search = run["grid solve time REAL"], run["grid search time REAL"]
-                rec.ours.setdefault(query.name, []).append(solve - search)
-                rec.halves[2 * rep >= repeats].append(solve - search)
-                rec.solve.append(solve)
-                rec.search.append(search)
-                rec.outside.append(wall - solve)
-                rec.polls.append(max(0, int(run.get("grid slices INTEGER", 1)) - 1))
-                rec.cpu_share.append(cpu / wall)
+                elif is_floor:
+                    rec.ours.setdefault(query.name, []).append(planner.own[-1])
+                    rec.outside.append(wall - planner.own[-1])
+                else:
+                    run = planner.last_run
+                    solve, search = run["grid solve time REAL"], run["grid search time REAL"]
+                    rec.ours.setdefault(query.name, []).append(solve - search)
+                    rec.solve.setdefault(query.name, []).append(solve)
+                    rec.search.setdefault(query.name, []).append(search)
+                    rec.outside.append(wall - solve)
     return out
-
-
-@dataclass
-class Piece:
-    """A replayed piece of a solve: its samples (seconds a solve) over all queries."""
-
-    short: str  # for the findings
-    label: str
-    summed: bool = True  # part of the replayed total (else a detail or an alternative)
-    samples: list[float] = field(default_factory=list)
-
-
-def piece_labels() -> dict[str, Piece]:
-    """The pieces, in the order a solve runs them."""
-    not_summed = "not summed: "
-    return {
-        "input": Piece(
-            "input states",
-            "input states: `getPlannerInputStates`, `restart`, `nextStart`, `nextGoal` "
-            "(OMPL checks each state with our Python validity checker), 2 `Plane.pose`",
-        ),
-        "goal": Piece("goal checks", "goal checks: `getProblemDefinition`, `getGoal`, `hasType`"),
-        "join": Piece(
-            "join to the grid",
-            "join start and goal to the grid: `GridMap.free_cell_at` (x2)",
-        ),
-        "unclocked": Piece(
-            "search set-up outside its clock",
-            "search set-up outside the search's own clock (construct + `step` - `time_s`)",
-        ),
-        "result": Piece(
-            "the search's answer",
-            "`search.expansions`, `time_s`, `found_path()` (the turning points, made inside "
-            "the search's clock, and the length)",
-        ),
-        "points": Piece(
-            "world points",
-            "turning points to world points, written into the state buffer (`frame_points_writer`)",
-        ),
-        "build": Piece(
-            "states + path",
-            "`StateBuffer.states(n)` (one `deserialize` a point) + `og.PathGeometric(si, "
-            "states)` (n a solve)",
-        ),
-        "add": Piece("`addSolutionPath`", "`pdef.addSolutionPath` (+ `getName`)"),
-        "extras": Piece(
-            "extras dict",
-            "extras dict: one store per `last_run` entry (TEA\\*: + `cell_center` of S), "
-            "appended to a list",
-        ),
-        "status": Piece(
-            "status + attribute store",
-            "`ob.PlannerStatus(...)` + one attribute store on the planner",
-        ),
-        "timer": Piece("timers", "`time.perf_counter` pair (the solve's own clock)"),
-        "ptc": Piece("ptc polls", "`ptc()` polls (cost a poll x mean polls a solve, table B)"),
-        "one_pass": Piece(
-            "one pass",
-            f"{not_summed}all the rows above in one timed pass, in order, search included "
-            "(its `time_s` taken off)",
-            summed=False,
-        ),
-        "n_points": Piece(
-            "world points", f"{not_summed}n = world points a path (mean; a count, not us)", False
-        ),
-        "alt_build": Piece(
-            "states set per coordinate",
-            f"{not_summed}the states + path row with `s[0] = x; s[1] = y` per point (the "
-            "buffer's fallback) instead of `deserialize`",
-            summed=False,
-        ),
-        "join_cell": Piece(
-            "`join_cell`",
-            f"{not_summed}`planning.join_cell` with a motion check, start and goal "
-            "(the general path, for a point whose own cell is not free)",
-            summed=False,
-        ),
-        "ptc_one": Piece("one poll", f"{not_summed}one `ptc()` poll (non-threaded)", False),
-        "perf_one": Piece("perf_counter", f"{not_summed}one `time.perf_counter()` call", False),
-        "dispatch4": Piece(
-            "dispatch, 4 args",
-            f"{not_summed}numba dispatcher call of a 4-argument no-op kernel "
-            "(the shape of `_frame_points_into`, which the planners call by its entry point)",
-            summed=False,
-        ),
-        "entry4": Piece(
-            "entry, 4 args", f"{not_summed}... the same through its compiled entry point", False
-        ),
-        "dispatch13": Piece(
-            "dispatch, 13 args",
-            f"{not_summed}numba dispatcher call of a 13-argument no-op kernel "
-            "(the shape of `astar_run`, inside the search's clock)",
-            summed=False,
-        ),
-        "entry13": Piece(
-            "entry, 13 args", f"{not_summed}... the same through its compiled entry point", False
-        ),
-        "trivial": Piece(
-            "trivial search",
-            f"{not_summed}the search's own clock on a query between neighbouring cells "
-            "(its fixed cost, inside 'search')",
-            summed=False,
-        ),
-    }
-
-
-@numba.njit(cache=False)
-def _noop4(a, b, c, d):  # the shape of extract_path's arguments
-    return b
-
-
-@numba.njit(cache=False)
-def _noop13(a, b, c, d, e, f, g, h, i, j, k, m, n):  # the shape of astar_run's
-    return b
-
-
-def dispatch_samples(repeats: int) -> dict[str, list[float]]:
-    """A no-op njit kernel called through its dispatcher and through its entry point."""
-    u8, f8 = np.zeros(4, np.uint8), np.zeros(4, np.float64)
-    u4, i4, i8 = np.zeros(4, np.uint32), np.zeros(4, np.int32), np.zeros(6, np.int64)
-    args4 = (u8, 102, 5, 9)
-    args13 = (u8, 102, f8, u4, u8, i4, i4, f8, i8, True, 1.0, f8, 20000)
-    out = {}
-    for name, kernel, args in (("4", _noop4, args4), ("13", _noop13, args13)):
-        entry = compiled_entry(kernel, *args)
-        out[f"dispatch{name}"] = time_calls(lambda k=kernel, a=args: k(*a), repeats, inner=20)
-        out[f"entry{name}"] = time_calls(lambda k=entry, a=args: k(*a), repeats, inner=20)
-    return out
-
-
-def search_class(planner: Any) -> type:
-    """The resumable search class ``planner`` runs: its ``SEARCH``, else by its kernel."""
-    cls = getattr(planner, "SEARCH", None)
-    if isinstance(cls, type) and hasattr(cls, "step"):
-        return cls
-    return SEARCHES[planner.KERNEL]
-
-
-def replay(
-    ss: og.SimpleSetup,
-    planner: Any,
-    grid_map: GridMap,
-    query: Query,
-    pieces: dict[str, Piece],
-    repeats: int,
-    polls: float,
-) -> None:
-    """Replay the pieces of one solve of ``query`` by ``planner``, with the same objects."""
-    prepare(ss, planner, query)
-    ss.solve(SOLVE_TIME)  # binds the problem definition and the input states, fills last_run
-    keys = list(planner.last_run)
-    si = ss.getSpaceInformation()
-    plane = Plane.of(ss.getStateSpace())
-    pdef = planner.getProblemDefinition()
-    start_xy, goal_xy = query.start, query.goal
-    name = planner.getName()
-
-    def input_states() -> tuple[tuple[float, ...], ...]:
-        pis = planner.getPlannerInputStates()
-        pis.restart()
-        return plane.pose(pis.nextStart()), plane.pose(pis.nextGoal())
-
-    def goal_checks() -> bool:
-        goal = planner.getProblemDefinition().getGoal()
-        return goal.hasType(ob.GOAL_SAMPLEABLE_REGION)
-
-    def join_free() -> list[Any]:
-        cells = [grid_map.free_cell_at(*start_xy), grid_map.free_cell_at(*goal_xy)]
-        return [cell for cell in cells if cell is not None]
-
-    grid = search_grid(grid_map)
-    a, b = si.allocState(), si.allocState()
-
-    def clear(p: tuple[float, float], centre: tuple[float, float]) -> bool:
-        plane.set(a, *p)
-        plane.set(b, *centre)
-        return si.checkMotion(a, b)
-
-    def join_general() -> tuple[Any, Any]:
-        return join_cell(grid_map, grid, start_xy, clear), join_cell(grid_map, grid, goal_xy, clear)
-
-    pieces["input"].samples += time_calls(input_states, repeats)
-    pieces["goal"].samples += time_calls(goal_checks, repeats)
-    pieces["join"].samples += time_calls(join_free, repeats)
-    pieces["join_cell"].samples += time_calls(join_general, repeats)
-
-    # The search, step by step, as the planner runs it (same grid, settings and slices).
-    search_cls = search_class(planner)
-    settings = planner.kernel_settings()
-    slice_n = planner.slice_expansions
-    joined = join_free()
-    buffer = planner.state_buffer()
-    if len(joined) != 2:
-        raise RuntimeError(f"{query.name}: start or goal not in a free cell of the map")
-    start_cell, goal_cell = joined
-    ptc = ob.timedPlannerTerminationCondition(SOLVE_TIME * 1000)
-    write_points = frame_points_writer()
-    floor = timer_floor(501)
-    search = None
-    for _ in range(repeats):
-        t0 = clock()
-        search = search_cls(grid, start_cell, goal_cell, **settings)
-        while search.step(slice_n) == SearchStatus.RUNNING:
-            ptc()
-        t1 = clock()
-        _, _, (turns, _) = search.expansions, search.time_s, search.found_path()
-        t2 = clock()
-        buffer.reserve(len(turns) + 2)
-        n = write_points(turns, grid_map.cell_frame, *start_xy, *goal_xy, buffer.rows)
-        t3 = clock()
-        pieces["unclocked"].samples.append(t1 - t0 - floor - search.time_s)
-        pieces["result"].samples.append(t2 - t1 - floor)
-        pieces["points"].samples.append(t3 - t2 - floor)
-    assert search is not None
-    pieces["n_points"].samples.append(n * 1e-6)  # shown by us() as a count
-
-    def path_full() -> Any:
-        return og.PathGeometric(si, buffer.states(n))
-
-    def build_fallback() -> Any:
-        buffer.direct = False
-        try:
-            return og.PathGeometric(si, buffer.states(n))
-        finally:
-            buffer.direct = True
-
-    pieces["build"].samples += time_calls(path_full, repeats)
-    pieces["alt_build"].samples += time_calls(build_fallback, repeats)
-
-    path = path_full()
-    pdef.clearSolutionPaths()
-    pieces["add"].samples += time_calls(
-        lambda: pdef.addSolutionPath(path, False, 0.0, planner.getName()),
-        repeats,
-        after=pdef.clearSolutionPaths,
-    )
-
-    switch = getattr(search, "switch", None)
-    records: list[dict[str, Any]] = []
-
-    def extras(switch: Any) -> None:
-        run = {}
-        for key in keys:
-            run[key] = 0.0
-        if switch is not None:
-            grid_map.cell_center(*switch)
-        records.append(run)
-
-    pieces["extras"].samples += time_calls(lambda: extras(switch), repeats, after=records.clear)
-
-    def status() -> Any:
-        planner.last_run = planner.last_run
-        return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION)
-
-    pieces["status"].samples += time_calls(status, repeats, inner=10)
-    poll = time_calls(ptc, repeats, inner=20)
-    pieces["ptc_one"].samples += poll
-    pieces["ptc"].samples += [p * polls for p in poll]
-    perf = time_calls(clock, repeats, inner=20)
-    pieces["perf_one"].samples += perf
-    pieces["timer"].samples += [2 * x for x in perf]
-
-    def one_pass() -> float:
-        t0 = clock()
-        input_states()
-        goal_checks()
-        start, goal = join_free()
-        search = search_cls(grid, start, goal, **settings)
-        while search.step(slice_n) == SearchStatus.RUNNING:
-            ptc()
-        extras(getattr(search, "switch", None))
-        turns, _ = search.found_path()
-        buffer.reserve(len(turns) + 2)
-        n = write_points(turns, grid_map.cell_frame, *start_xy, *goal_xy, buffer.rows)
-        pdef.addSolutionPath(og.PathGeometric(si, buffer.states(n)), False, 0.0, name)
-        status()
-        t1 = clock()
-        return t1 - t0 - search.time_s
-
-    for _ in range(repeats):
-        pieces["one_pass"].samples.append(one_pass() - floor)
-        pdef.clearSolutionPaths()
-        records.clear()
-
-    # The search's fixed cost inside its own clock: a query between neighbouring cells.
-    x, y = start_cell
-    for near in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-        if grid_map.is_free(*near):
-            for _ in range(repeats):
-                s = search_cls(grid, start_cell, near, **settings)
-                while s.step(slice_n) == SearchStatus.RUNNING:
-                    pass
-                pieces["trivial"].samples.append(s.time_s)
-            break
 
 
 def paper_queries() -> tuple[GridMap, list[Query]]:
@@ -764,479 +140,144 @@ def movingai_queries(path: Path, k: int) -> tuple[GridMap, list[Query]]:
     return grid_map, queries
 
 
-def part_b(
-    sets: dict[str, tuple[GridMap, list[Query]]], repeats: dict[str, int], replays: int
-) -> dict[str, Any]:
-    """Solves and replays on each problem set, for GridAstar and TEAstar."""
-    out: dict[str, Any] = {"solves": {}, "pieces": {}, "load": {}, "sizes": {}}
-    dispatch = dispatch_samples(replays)
+def open_diagonal() -> tuple[GridMap, list[Query]]:
+    """A 2000 x 2000 open map and a 1900-cell diagonal on it: one straight line for TEA*,
+    1900 expansions for A*."""
+    grid_map = GridMap(np.zeros((2000, 2000), dtype=bool), 1.0, (0.0, 0.0), "open2000")
+    return grid_map, [Query("diagonal", (50.5, 50.5), (1950.5, 1950.5))]
+
+
+def measure(sets: dict[str, tuple[GridMap, list[Query]]], repeats: dict[str, int]) -> dict:
+    """The solves of GridAstar, TEAstar and their floor on each set of queries."""
+    out: dict[str, Any] = {}
     for name, (grid_map, queries) in sets.items():
-        load0 = load()
         ss = make_setup(grid_map)
         si = ss.getSpaceInformation()
         planners = [GridAstar(si), TEAstar(si)]
-        run_solves(ss, planners, queries[:2], 2)  # untimed warm-up
-        solves = run_solves(ss, planners, queries, repeats[name])
-        load1 = load()
-        for planner in planners:
-            label = planner.getName()
-            pieces = piece_labels()
-            polls = statistics.fmean(solves[label].polls) if solves[label].polls else 0.0
-            for query in queries:
-                replay(ss, planner, grid_map, query, pieces, replays, polls)
-            for key, samples in dispatch.items():
-                pieces[key].samples = samples
-            out["pieces"][name, label] = pieces
-            out["solves"][name, label] = solves[label]
-        out["load"][name] = (load0, load1, load())
-        out["sizes"][name] = (grid_map, len(queries), repeats[name])
+        floors = {}
+        for query in queries:  # the floor adds as many states as GridAstar's path has
+            prepare(ss, planners[0], query)
+            ss.solve(SOLVE_TIME)
+            floors[query.name] = FloorPlanner(si, ss.getSolutionPath().getStateCount())
+        run_solves(ss, planners, queries[:2], 2, floors)  # untimed warm-up
+        load0 = _common.load()
+        solves = run_solves(ss, planners, queries, repeats[name], floors)
+        out[name] = (grid_map, len(queries), repeats[name], load0, solves, _common.load())
     return out
 
 
-def report_b(b: dict[str, Any]) -> str:
+def report_ours(m: dict) -> str:
     rows = []
-    for (name, label), rec in b["solves"].items():
-        grid_map, n_queries, repeats = b["sizes"][name]
-        ours = rec.all_ours()
-        per_query = [med(xs) for xs in rec.ours.values()]
-        m = med(ours)
-        verdict = "met" if m <= TARGET else ("above 30, within 50" if m <= ALLOWED else "above 50")
-        rows.append(
-            [
-                label,
-                f"{name} ({grid_map.width}x{grid_map.height})",
-                f"{n_queries} x {repeats}",
-                f"{len(ours)}" + (f" ({rec.bad} not exact)" if rec.bad else ""),
-                us(med(rec.search)),
-                us(med(rec.solve)),
-                spread(ours),
-                f"{us(min(per_query))}-{us(max(per_query))}",
-                " / ".join(us(med(h)) for h in rec.halves),
-                spread(rec.outside),
-                f"{statistics.fmean(rec.polls):.2f}",
-                f"{med(rec.cpu_share):.2f} ({pct(rec.cpu_share, 10):.2f})",
-                verdict,
-            ]
-        )
-    loads = "; ".join(
-        f"{name}: load average {a:.2f} before the solves, {b_:.2f} after them, {c:.2f} after "
-        "the replay"
-        for name, (a, b_, c) in b["load"].items()
-    )
+    for name, (grid_map, n, repeats, _, solves, _) in m.items():
+        floor = med(solves[FLOOR].all_ours())
+        for label, rec in solves.items():
+            ours = rec.all_ours()
+            over = med(ours) - floor
+            verdict = "" if label == FLOOR else ("yes" if over <= WITHIN else "no")
+            rows.append(
+                [
+                    label,
+                    f"{name} ({grid_map.width}x{grid_map.height})",
+                    f"{n} x {repeats}" + (f" ({rec.bad} not exact)" if rec.bad else ""),
+                    us(med(rec.all_search())) if rec.search else "",
+                    spread(ours),
+                    "" if label == FLOOR else us(over),
+                    verdict,
+                    spread(rec.outside),
+                ]
+            )
+    loads = "; ".join(f"{k}: {v[3]:.2f} before, {v[5]:.2f} after" for k, v in m.items())
     head = [
         "planner",
         "queries (map)",
         "queries x repeats",
-        "solves",
         "search (median)",
-        "solve (median)",
-        "ours = solve - search: median (p25-p75)",
-        "ours, per-query medians",
-        "ours: first / second half of the repeats",
-        "`ss.solve` wall - solve: median (p25-p75)",
-        "ptc polls a solve",
-        "CPU share: median (p10)",
-        f"target {us(TARGET)} us (median)",
+        "ours = solve - search (floor: its solve): median (p25-p75)",
+        "ours - floor (medians)",
+        f"within {us(WITHIN)} us of the floor",
+        "`ss.solve` wall - solve",
     ]
-    text = [
-        "**B. Ours** (GridAstar and TEAstar, `make_setup` + `set_query` + `ss.solve(0.5)`, "
-        "no thread; us; solve and search are the planner's own `grid solve time REAL` and "
-        "`grid search time REAL`; wall - solve is the C++ side of `ss.solve` and the call "
-        "into Python; CPU share = thread CPU time / wall time of `ss.solve`, below 1 when "
-        f"other processes took our core). {loads}.",
-        "",
-        table(head, rows, right=2),
-    ]
-    return "\n".join(text)
-
-
-def report_pieces(b: dict[str, Any]) -> tuple[str, dict[str, Any]]:
-    keys = list(b["pieces"])
-    first = b["pieces"][keys[0]]
-    measured = {k: med(b["solves"][k].all_ours()) for k in keys}
-    totals = {k: sum(med(p.samples) for p in b["pieces"][k].values() if p.summed) for k in keys}
-    one_pass = {k: med(b["pieces"][k]["one_pass"].samples) for k in keys}
-
-    def row(key: str) -> list[str]:
-        if key == "n_points":
-            return [first[key].label] + [
-                f"{statistics.fmean(b['pieces'][k][key].samples) * 1e6:.1f}" for k in keys
-            ]
-        return [first[key].label] + [spread(b["pieces"][k][key].samples) for k in keys]
-
-    def bold(label: str, values: dict[Any, float]) -> list[str]:
-        return [f"**{label}**"] + [f"**{us(values[k])}**" for k in keys]
-
-    body = [row(key) for key, p in first.items() if p.summed]
-    body += [
-        bold("replayed total (sum of the medians above)", totals),
-        row("one_pass"),
-        bold("measured: ours = solve - search (median, table B)", measured),
-        bold(
-            "left unexplained (measured - replayed total)",
-            {k: measured[k] - totals[k] for k in keys},
-        ),
-        bold(
-            "left unexplained (measured - one pass)",
-            {k: measured[k] - one_pass[k] for k in keys},
-        ),
-    ]
-    body += [row(key) for key, p in first.items() if not p.summed and key != "one_pass"]
-    head = ["piece of a solve (per solve)"] + [f"{label}, {name}" for name, label in keys]
-    ranked = {
-        k: sorted(
-            ((med(p.samples), p.short) for p in b["pieces"][k].values() if p.summed),
-            reverse=True,
-        )
-        for k in keys
-    }
-    text = "\n".join(
+    return "\n".join(
         [
-            "**Ours, piece by piece**, replayed outside the planner on the same objects "
-            "(median (p25-p75) over every repeat of every query, us). Each row times an "
-            "operation as a solve does it today, through public calls, in a loop of its own "
-            "(warm caches); the one-pass row runs them all in order after a search, as a solve "
-            "does. Rows marked not summed are details of a summed row, or an alternative the "
-            "solve does not take here.",
+            "**Ours against the floor** (`ss.solve(0.5)`, us; solve and search are the "
+            "planner's own `grid solve time REAL` and `grid search time REAL`; the floor only "
+            f"reads its query and adds its path). 1-minute load average {loads}.",
             "",
-            table(head, body),
-            "",
-            "Not replayed, so in the unexplained rows: the solve's own glue (its Python method "
-            "calls, the record of a pending search, reading its settings and prepared grid, "
-            "the status enums of each step) and what alternating planners and queries does to "
-            "the caches (the replay repeats one query back to back).",
+            table(head, rows, right=2),
         ]
     )
-    return text, {"totals": totals, "measured": measured, "ranked": ranked, "one_pass": one_pass}
 
 
-# -- C: context: RRTConnect ---------------------------------------------------------------------
-def part_c(rounds: int, per_round: int) -> dict[str, Any]:
-    """On each paper case: ``ss.solve(0.5)`` wall time and Benchmark ``time REAL`` of
-    RRTConnect, GridAstar and TEAstar, in rounds (the two ways alternating); in the same
-    Benchmarks, the floor planners' own time."""
-    grid_map, queries = paper_queries()
-    ss = make_setup(grid_map)
-    si = ss.getSpaceInformation()
-    direct = {"RRTConnect": og.RRTConnect(si), "GridAstar": GridAstar(si), "TEAstar": TEAstar(si)}
-    walls = {k: [] for k in direct}
-    bench_times = {k: [] for k in direct}
-    own_direct = {k: [] for k in direct if k != "RRTConnect"}
-    own_bench = {k: [] for k in direct if k != "RRTConnect"}
-    setups = []
-    sweeps = {b: np.zeros(b // 8) if b else None for b in FLOOR_SWEEPS}  # shared by the floors
-    for query in queries:
-        bss = make_setup(grid_map)
-        set_query(bss, query.start, query.goal)
-        bsi = bss.getSpaceInformation()
-        floors = [FloorPlanner(bsi, n, sweeps[b]) for b in FLOOR_SWEEPS for n in FLOOR_STATES]
-        setups.append((bss, [og.RRTConnect(bsi), GridAstar(bsi), TEAstar(bsi), *floors]))
-    floor_own: dict[tuple[int, int], list[float]] = {
-        (n, b): [] for b in FLOOR_SWEEPS for n in FLOOR_STATES
-    }
-    load0 = load()
-
-    def run_direct(query: Query) -> None:
-        for _ in range(per_round):
-            for name, planner in direct.items():
-                prepare(ss, planner, query)
-                t0 = clock()
-                ss.solve(SOLVE_TIME)
-                walls[name].append(clock() - t0)
-                if name in own_direct:
-                    own_direct[name].append(planner.last_run["grid solve time REAL"])
-
-    def run_bench(qi: int) -> None:
-        bss, planners = setups[qi]
-        bench = ot.Benchmark(bss, queries[qi].name)
-        done = {}
-        for planner in planners:
-            bench.addPlanner(planner)
-            done[planner.getName()] = len(getattr(planner, "run_records", []))
-            if isinstance(planner, FloorPlanner):
-                done[planner.getName()] = len(planner.own)
-        bench.benchmark(ot.Request(5.0, 4096.0, per_round, 0.05, False, False, False))
-        for entry, planner in zip(
-            bench.getRecordedExperimentData().planners, planners, strict=True
-        ):
-            name = planner.getName()
-            if isinstance(planner, FloorPlanner):
-                floor_own[planner.key] += planner.own[done[name] :]
-                continue
-            times = [float(r.to_dict()["time REAL"]) for r in entry.runs]
-            bench_times[name] += times
-            if name in own_bench:
-                records = planner.run_records[done[name] :]
-                own = [r["grid solve time REAL"] for r in records]
-                own_bench[name] += [t - o for t, o in zip(times, own, strict=True)]
-
-    run_direct(queries[0])  # warm-up, untimed
-    walls = {k: [] for k in direct}
-    own_direct = {k: [] for k in own_direct}
-    for rnd in range(rounds):
-        for qi, query in enumerate(queries):
-            if (rnd + qi) % 2:
-                run_bench(qi)
-                run_direct(query)
-            else:
-                run_direct(query)
-                run_bench(qi)
-    return {
-        "walls": walls,
-        "bench": bench_times,
-        "own_direct": own_direct,
-        "own_bench": own_bench,
-        "floor": floor_own,
-        "load": (load0, load()),
-        "n": rounds * per_round * len(queries),
-    }
-
-
-def report_c(c: dict[str, Any]) -> tuple[str, dict[str, Any]]:
-    rows, facts = [], {}
-    for name in c["walls"]:
-        wall, bench = c["walls"][name], c["bench"][name]
-        own = c["own_direct"].get(name)
-        artifact = c["own_bench"].get(name)
-        facts[name] = (med(wall), med(bench), med(artifact) if artifact else None)
-        rows.append(
-            [
-                name,
-                spread(wall),
-                spread(bench),
-                us(med(bench) - med(wall)),
-                spread(own) if own else "n/a",
-                spread(artifact) if artifact else "n/a",
-            ]
-        )
-    head = [
-        "planner",
-        "`ss.solve(0.5)` wall: median (p25-p75)",
-        "Benchmark `time REAL`: median (p25-p75)",
-        "difference of the medians",
-        "own solve time (ours), `ss.solve`",
-        "Benchmark `time REAL` - own, per run",
-    ]
-    text = "\n".join(
+def report_ranking(m: dict) -> str:
+    """Per query: the kernels' order against the solves' order (medians)."""
+    rows = []
+    for name, (*_, solves, _) in m.items():
+        if name not in ("paper cases", "open2000"):
+            continue
+        astar, tea = solves["GridAstar"], solves["TEAstar"]
+        for query in tea.ours:
+            k_tea, k_astar = (med(r.search[query]) for r in (tea, astar))
+            s_tea, s_astar = (med(r.solve[query]) for r in (tea, astar))
+            same = (s_tea < s_astar) == (k_tea < k_astar)
+            rows.append(
+                [
+                    f"{name}: {query}",
+                    f"{us(k_tea)} / {us(k_astar)}",
+                    f"{us(s_tea)} / {us(s_astar)}",
+                    "yes" if same else "no",
+                ]
+            )
+    head = ["query", "search TEA* / A*", "solve TEA* / A*", "same order"]
+    return "\n".join(
         [
-            f"**C. Context: OMPL's RRTConnect and ours on the six paper cases** ({c['n']} "
-            "runs a cell, pooled over the cases, us; the two ways alternate case by case). "
-            f"{load_line(*c['load'])}",
+            "**Ranking by solve time** (medians, us): where TEA*'s and A*'s kernels differ by "
+            "less than the solve's own cost, the order by solve time may differ.",
             "",
             table(head, rows),
-            "",
-            "The floor: a Python planner that only reads its start (`nextStart`) and goal and "
-            "adds a path of n states (`StateBuffer` + `PathGeometric`), in the same "
-            "Benchmarks; before its clock starts, it sweeps nothing or an array the size of "
-            "Berlin_0_1024's search workspace (one write a cache line), as a search would. "
-            "Its own time, us:",
-            "",
-            table(
-                ["path states", "memory swept first", "own time: median (p25-p75)"],
-                [
-                    [str(n), f"{b >> 20} MB" if b else "none", spread(v)]
-                    for (n, b), v in c["floor"].items()
-                ],
-            ),
         ]
     )
-    facts["floor"] = {key: med(v) for key, v in c["floor"].items()}
-    return text, facts
-
-
-# -- findings and the README ---------------------------------------------------------------------
-def findings(a: dict[str, Any], b: dict[str, Any], p: dict[str, Any], c_facts: dict) -> str:
-    """Short findings, every number from this run."""
-    samples = a["samples"]
-    non_threaded = [k for k, (_, how) in enumerate(WAYS) if how.startswith("non-threaded")]
-    threaded = [k for k in range(len(WAYS)) if k not in non_threaded]
-    nt_by_work = {w: [med(samples[w, k]) for k in non_threaded] for w in WORKS}
-    th_by_work = {w: [med(samples[w, k]) for k in threaded] for w in WORKS}
-    th_max = max(max(samples[w, k]) for w in WORKS for k in threaded)
-    per_work = ", ".join(
-        f"{us(w)} us work: {us(min(v))}-{us(max(v))}" for w, v in th_by_work.items()
-    )
-    lines = [
-        "Findings (this run):",
-        "",
-        "- **OMPL's artifact.** Non-threaded calls: medians by work level "
-        + ", ".join(f"{us(w)} us work: {us(min(v))}-{us(max(v))}" for w, v in nt_by_work.items())
-        + " us. Threaded calls (including "
-        f"every Benchmark run): medians by work level {per_work} us; single calls up to "
-        f"{us(th_max)} us. The condition's thread sleeps in 1 ms steps and looks at its stop "
-        "flag only between them, so the join waits for the rest of the current sleep (or, "
-        "when a solve returns before the thread's first sleep, for the thread to start and "
-        "stop), plus, on a busy machine, for the thread to be scheduled. Our planners' own "
-        "clocks "
-        "(`grid solve time REAL`) leave it all out; `ss.solve(t)` with t < 1 s avoids it.",
-    ]
-    keys = list(b["solves"])
-    for name, label in keys:
-        m = p["measured"][name, label]
-        ranked = p["ranked"][name, label][:3]
-        top = ", ".join(f"{short} {us(v)} us" for v, short in ranked)
-        if m <= TARGET:
-            status = "meets the 30 us target"
-        elif m <= ALLOWED:
-            status = "misses 30 us but is within the 50 us allowed"
-        else:
-            status = "misses the 30 us target and the 50 us allowed"
-        h1, h2 = (med(h) for h in b["solves"][name, label].halves)
-        if abs(h1 - h2) > 0.1 * min(h1, h2):
-            status += (
-                f" (but the first and second half of its repeats gave {us(h1)} / {us(h2)} us: "
-                "read it with the load line)"
-            )
-        lines.append(
-            f"- **{label}, {name}:** ours {us(m)} us (median), {status}. The pieces sum to "
-            f"{us(p['totals'][name, label])} us, one pass to {us(p['one_pass'][name, label])} "
-            f"us; largest: {top}."
-        )
-    pieces = b["pieces"]
-    big = max(keys, key=lambda k: statistics.fmean(pieces[k]["n_points"].samples))
-    n = statistics.fmean(pieces[big]["n_points"].samples) * 1e6
-    build, points = med(pieces[big]["build"].samples), med(pieces[big]["points"].samples)
-    any_key = keys[0]
-    d4 = med(pieces[any_key]["dispatch4"].samples) - med(pieces[any_key]["entry4"].samples)
-    d13 = med(pieces[any_key]["dispatch13"].samples) - med(pieces[any_key]["entry13"].samples)
-    lines += [
-        f"- **Per world point** ({big[1]}, {big[0]}: {n:.0f} points a path on average): "
-        f"world points {us(points / n)} us and states + path {us(build / n)} us a point, "
-        "so the path costs grow with its turning points. Setting the states per coordinate "
-        f"instead of one `deserialize` each: {us(med(pieces[big]['alt_build'].samples))} us "
-        f"against {us(build)} us.",
-        f"- **numba dispatch** costs {us(d4)} us a call more than the compiled entry point "
-        f"for 4 arguments, {us(d13)} us for 13: not where the time goes.",
-        "- **Joining start and goal** by their own free cell costs "
-        + ", ".join(f"{us(med(pieces[k]['join'].samples))}" for k in keys)
-        + " us; `planning.join_cell` with a motion check (the general path) "
-        + ", ".join(f"{us(med(pieces[k]['join_cell'].samples))}" for k in keys)
-        + " us (same column order as the table).",
-        "- **Inside 'search'**, the search's own clock on a query between neighbouring cells "
-        "reads "
-        + ", ".join(f"{us(med(pieces[k]['trivial'].samples))}" for k in keys)
-        + " us: a fixed cost of the Python driver that the target (solve - search) leaves out.",
-    ]
-    floor = c_facts.get("floor")
-    if floor:
-        plain = {n: v for (n, b), v in floor.items() if not b}
-        swept = {n: v for (n, b), v in floor.items() if b}
-        lines.append(
-            "- **The floor inside Benchmark:** a Python planner that does nothing but read its "
-            "query and add a path costs "
-            + ", ".join(f"{us(v)} us with {n} states" for n, v in plain.items())
-            + " (own time, median); after a sweep of 31 MB (Berlin_0_1024's workspace) "
-            + ", ".join(f"{us(v)} us with {n}" for n, v in swept.items())
-            + ". Every one of its calls is a nanobind call whose cost, between OMPL's code, "
-            "is several times a warm loop's, and more on caches a large search has emptied: "
-            "ours sits on top of it, so (solve - search) charges the search's memory to the "
-            "code around it."
-        )
-    rrt = c_facts.get("RRTConnect")
-    if rrt:
-        ours = ", ".join(
-            f"{k} {us(v[2])} us" for k, v in c_facts.items() if k != "floor" and v[2] is not None
-        )
-        lines.append(
-            f"- **RRTConnect** on the paper cases: `ss.solve(0.5)` {us(rrt[0])} us against "
-            f"Benchmark `time REAL` {us(rrt[1])} us (medians): the Benchmark adds the threaded "
-            f"condition's artifact to every run, ours too (`time REAL` - own solve time, "
-            f"median: {ours})."
-        )
-    return "\n".join(lines)
-
-
-def write_readme(block: str) -> None:
-    """Replace the generated block under ``## Where a solve's time goes``."""
-    intro = (
-        "## Where a solve's time goes\n\n"
-        "`bench_solve_time.py` splits a planner solve's time into OMPL's part (the "
-        "termination condition's thread) and ours (the planner's own time outside the "
-        "search), piece by piece; see its docstring.\n\n"
-    )
-    _common.write_section(README, BEGIN, END, block, intro)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
-    ap.add_argument("--rounds", type=int, default=30, help="part A rounds (10 calls a way each)")
     ap.add_argument("--repeats", type=int, default=200, help="solves a paper case, a planner")
     ap.add_argument("--map-repeats", type=int, default=40, help="solves a Moving AI query")
-    ap.add_argument("--replays", type=int, default=100, help="repeats of each replayed piece")
     ap.add_argument("--queries", type=int, default=30, help="Moving AI queries")
     ap.add_argument("--map", type=Path, default=DEFAULT_MAP, help="a Moving AI .map (.scen beside)")
-    ap.add_argument("--context-rounds", type=int, default=10, help="part C rounds (5 runs each)")
     ap.add_argument("--quick", action="store_true", help="few repeats: a smoke test")
     ap.add_argument("--readme", action="store_true", help="write the tables into the README")
     args = ap.parse_args(argv)
     if args.quick:
-        args.rounds, args.repeats, args.map_repeats, args.replays = 2, 5, 2, 10
-        args.queries, args.context_rounds = 5, 1
-    if min(args.rounds, args.repeats, args.map_repeats, args.replays, args.queries) < 1:
+        args.repeats, args.map_repeats, args.queries = 5, 2, 5
+    if min(args.repeats, args.map_repeats, args.queries) < 1:
         ap.error("counts must be positive")
     if not args.map.is_file() or not Path(f"{args.map}.scen").is_file():
         ap.error(f"{args.map} (and {args.map}.scen beside it) not found")
     ou.setLogLevel(ou.LOG_NONE)
-    command = "PYTHONPATH=. python benchmarks/bench_solve_time.py " + shlex.join(
-        sys.argv[1:] if argv is None else list(argv)
-    )
-    revision = _common.revision(["teastar_ompl/planners", "teastar_ompl/search"])
     started = time.perf_counter()
-
-    a = part_a(args.rounds, 10 if not args.quick else 2)
-    text_a = report_a(a)
-    print(text_a, "\n", flush=True)
-
     sets = {
         "paper cases": paper_queries(),
         args.map.stem: movingai_queries(args.map, args.queries),
+        "open2000": open_diagonal(),
     }
     repeats = {"paper cases": args.repeats, args.map.stem: args.map_repeats}
-    b = part_b(sets, repeats, args.replays)
-    text_b = report_b(b)
-    text_p, p_facts = report_pieces(b)
-    print(text_b, "\n\n", text_p, "\n", flush=True)
-
-    c = part_c(args.context_rounds, 5)
-    text_c, c_facts = report_c(c)
-    print(text_c, "\n", flush=True)
-
-    ompl_version = importlib.metadata.version("ompl")
-    block = "\n".join(
-        [
-            f"Measured {datetime.date.today().isoformat()} with `{command.strip()}` (run from "
-            f"the repository root; {(time.perf_counter() - started) / 60:.1f} min), planners "
-            f"at {revision}.",
-            "",
-            f"Machine: {_common.machine([f'numba {numba.__version__}', f'OMPL {ompl_version}'])}.",
-            "",
-            text_a,
-            "",
-            text_b,
-            "",
-            text_p,
-            "",
-            text_c,
-            "",
-            findings(a, b, p_facts, c_facts),
-            "",
-            "```",
-            "PYTHONPATH=. python benchmarks/bench_solve_time.py            # print the tables",
-            "PYTHONPATH=. python benchmarks/bench_solve_time.py --readme   # ... and write them",
-            "    [--rounds 30] [--repeats 200] [--map-repeats 40] [--replays 100] [--queries 30]",
-            "    [--map PATH.map] [--context-rounds 10] [--quick]",
-            "```",
-        ]
-    )
-    print(findings(a, b, p_facts, c_facts), flush=True)
+    m = measure(sets, {**repeats, "open2000": args.map_repeats})
+    text = f"{report_ours(m)}\n\n{report_ranking(m)}"
+    print(text, flush=True)
     if args.readme:
-        write_readme(block)
-        print(f"\nwritten to {README}", file=sys.stderr, flush=True)
+        intro = "## Our part of a solve\n\n"
+        markers = (BEGIN, END)
+        _common.write_readme(
+            "bench_solve_time.py",
+            argv,
+            started,
+            ["teastar_ompl/planners", "teastar_ompl/search"],
+            text,
+            markers,
+            intro,
+        )
     return 0
 
 
 if __name__ == "__main__":
-    code = main()
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)  # skip nanobind's leak report at exit (OMPL objects freed late)
+    _common.exit_now(main())
