@@ -50,9 +50,28 @@ def segment_touches_only_free(occ: np.ndarray, a, b) -> bool:
     return not bool(np.any(shapely.intersects(boxes, line)))
 
 
+class Obstacles:
+    """The blocked cells of a grid as closed squares in an R-tree (shapely's STRtree), built
+    once, for exact supercover checks of many segments on a large map."""
+
+    def __init__(self, occ: np.ndarray) -> None:
+        rows, cols = np.nonzero(occ)
+        self.tree = shapely.STRtree(shapely.box(cols, rows, cols + 1, rows + 1))
+
+    def clear(self, a, b) -> bool:
+        """Whether the closed segment between the centres of cells ``a`` and ``b`` meets no
+        blocked square (shared corners count as touching)."""
+        line = shapely.LineString([(a[0] + 0.5, a[1] + 0.5), (b[0] + 0.5, b[1] + 0.5)])
+        return len(self.tree.query(line, predicate="intersects")) == 0
+
+    def path_clear(self, path: np.ndarray) -> bool:
+        """Every segment of a polyline of cells is clear."""
+        return all(self.clear(a, b) for a, b in itertools.pairwise(path))
+
+
 def path_clear(occ: np.ndarray, path: np.ndarray) -> bool:
     """Every segment of a polyline of cells passes the exact supercover oracle."""
-    return all(segment_touches_only_free(occ, a, b) for a, b in itertools.pairwise(path))
+    return Obstacles(occ).path_clear(path)
 
 
 grids = st.integers(4, 14).flatmap(
@@ -85,13 +104,10 @@ def any_angle_length(occ: np.ndarray, start: tuple[int, int], goal: tuple[int, i
     checked by shapely. Small grids only (pairs grow as cells squared)."""
     free = [(int(c), int(r)) for r, c in np.argwhere(~occ)]
     index = {cell: i for i, cell in enumerate(free)}
-    rows, cols = np.nonzero(occ)
-    boxes = shapely.box(cols, rows, cols + 1, rows + 1)
-    tree = shapely.STRtree(boxes)
+    obstacles = Obstacles(occ)
     a_idx, b_idx, costs = [], [], []
     for (i, a), (j, b) in itertools.combinations(enumerate(free), 2):
-        line = shapely.LineString([(a[0] + 0.5, a[1] + 0.5), (b[0] + 0.5, b[1] + 0.5)])
-        if len(tree.query(line, predicate="intersects")) == 0:
+        if obstacles.clear(a, b):
             a_idx.append(i)
             b_idx.append(j)
             costs.append(math.dist(a, b))

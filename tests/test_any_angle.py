@@ -11,7 +11,7 @@ import pytest
 from conftest import DATA
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from oracles import any_angle_length, dijkstra_lengths, grids, path_clear, random_grid
+from oracles import Obstacles, any_angle_length, dijkstra_lengths, grids, path_clear, random_grid
 
 from teastar_ompl.errors import SettingError
 from teastar_ompl.maps import GridMap
@@ -21,7 +21,7 @@ from teastar_ompl.search import SearchGrid, TeastarSearch, astar, shorten, teast
 from teastar_ompl.search.batch import solve_many
 from teastar_ompl.search.polyline import polyline_length
 
-FILES = ("arena2.map", "random512-10-0.map")
+FILES = ("arena2.map", pytest.param("random512-10-0.map", marks=pytest.mark.slow))
 EPS = 1e-9
 
 
@@ -70,6 +70,7 @@ def test_shortening_takes_a_staircase_to_one_segment() -> None:
 @pytest.mark.parametrize("planner", ["astar", "jps", "teastar"])
 def test_shorten_is_a_setting_of_every_search(planner) -> None:
     grid, queries, _ = _scenario_queries("arena2.map", step=30)
+    obstacles = Obstacles(_occupied(grid))
     for q in queries:
         plain = run_search(grid, planner, tuple(q[:2]), tuple(q[2:]))
         short = run_search(grid, planner, tuple(q[:2]), tuple(q[2:]), shorten=True)
@@ -77,7 +78,7 @@ def test_shorten_is_a_setting_of_every_search(planner) -> None:
         assert short.length <= plain.length + EPS
         assert short.length == pytest.approx(polyline_length(short.path))
         assert short.shorten_time_s > 0
-        assert path_clear(_occupied(grid), short.path)
+        assert obstacles.path_clear(short.path)
 
 
 # -- Theta* -------------------------------------------------------------------------------------
@@ -102,11 +103,11 @@ def test_theta_is_valid_and_between_the_any_angle_and_grid_optima(data) -> None:
 
 def test_theta_paths_are_valid_and_short_on_a_game_map() -> None:
     grid, queries, optimal = _scenario_queries("arena2.map", step=5)
-    occ = _occupied(grid)
+    obstacles = Obstacles(_occupied(grid))
     lengths = []
     for q in queries:
         r = theta(grid, tuple(q[:2]), tuple(q[2:]))
-        assert path_clear(occ, r.path)
+        assert obstacles.path_clear(r.path)
         lengths.append(r.length)
     ratio = np.array(lengths) / optimal
     assert (ratio <= 1 + 1e-6).all()
