@@ -574,6 +574,18 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
         lambda f: bench(f, GOOD_PROBLEM, '[planners.K]\ntype = "KPIECE1"\nborder_fraction = 7\n'),
         "border_fraction",
     ),
+    "ompl planner num_samples 1e8": (
+        lambda f: bench(f, GOOD_PROBLEM, '[planners.F]\ntype = "FMT"\nnum_samples = 100000000\n'),
+        "s.toml: planner 'F': FMT num_samples must be at most 1,000,000, got 100000000",
+    ),
+    "ompl planner samples_per_batch 1e6": (
+        lambda f: bench(f, GOOD_PROBLEM, '[planners.B]\ntype = "BITstar"\nsamplesPerBatch = 1e6\n'),
+        "BITstar samplesPerBatch must be at most 100,000, got 1000000",
+    ),
+    "ompl planner range nan": (
+        lambda f: bench(f, GOOD_PROBLEM, '[planners.R]\ntype = "RRT"\nrange = nan\n'),
+        "s.toml: planner 'R': RRT range must be a finite number, got nan",
+    ),
     "planner label with a newline": (
         lambda f: bench(f, GOOD_PROBLEM, '[planners."a\\nb"]\ntype = "TEAstar"\n'),
         "one line",
@@ -702,6 +714,8 @@ API_CASES: dict[str, Callable[[], object]] = {
     "set_query yaw on the plane": lambda: set_query(make_setup(EMPTY), (1, 1, 1), (2, 2)),
     "registry planner unknown": lambda: make_planner("Nope", _si()),
     "registry setting OMPL rejects": lambda: make_planner("KPIECE1", _si(), border_fraction=7),
+    "registry FMT num_samples 1e8": lambda: make_planner("FMT", _si(), num_samples=10**8),
+    "registry PRM neighbours 1e5": lambda: make_planner("PRM", _si(), max_nearest_neighbors=10**5),
 }
 
 

@@ -5,11 +5,17 @@ one-line `SettingError`s for an unknown planner or setting. Settings of our plan
 keyword arguments; a setting ``foo_bar`` of an OMPL planner calls its ``setFooBar`` (e.g.
 ``range`` -> ``setRange``, ``goal_bias`` -> ``setGoalBias``; camelCase ``goalBias`` works too).
 
+OMPL's settings are bounded as ours are: the counts in `OMPL_COUNTS` by their declared
+ranges, any other setter's whole number to `MAX_OMPL_INTEGER` either side of 0, and real
+numbers to finite ones.
+
 Left out: OMPL's ``AORRTC``, which segfaults on grid maps in the OMPL 2.0.1 wheel.
 """
 
 from __future__ import annotations
 
+import math
+import numbers
 import re
 from collections.abc import Callable
 from typing import Any
@@ -22,6 +28,7 @@ from teastar_ompl.planners.grid_astar import GridAstar
 from teastar_ompl.planners.grid_jps import GridJPS
 from teastar_ompl.planners.grid_theta import GridThetaStar
 from teastar_ompl.planners.teastar import TEAstar
+from teastar_ompl.values import Setting, integer
 
 PlannerFactory = Callable[..., ob.Planner]
 
@@ -45,10 +52,53 @@ OMPL_PLANNERS = (
 EXCLUDED = {"AORRTC": "segfaults on grid maps in the OMPL 2.0.1 wheel"}
 
 
+#: The counts OMPL's planners take, with the ranges a run within its time budget allows:
+#: FMT* and BFMT* reserve ``num_samples`` nodes before they look at the clock (10^8 runs past a
+#: minute of a 1 s budget), and BIT* draws a whole batch at once (10^6 samples a batch: 11 s of
+#: a 1 s budget on arena2; 10^5 keeps to it).
+OMPL_COUNTS: tuple[Setting, ...] = (
+    Setting("num_samples", 1000, "FMT*'s and BFMT*'s samples", int, low=1, high=10**6),
+    Setting("samples_per_batch", 100, "BIT*'s samples a batch", int, low=1, high=10**5),
+    Setting("batch_size", 100, "informed RRT*'s samples a batch", int, low=1, high=10**6),
+    Setting("num_sampling_attempts", 100, "RRT*'s attempts at a sample", int, low=1, high=10**6),
+    Setting("max_nearest_neighbors", 10, "PRM's neighbours a node", int, low=1, high=1000),
+)
+#: Any other whole-number setting of OMPL's planners: at most this far from 0.
+MAX_OMPL_INTEGER = 10**6
+
+
 def _setter_name(setting: str) -> str:
     """``goal_bias`` or ``goalBias`` -> ``setGoalBias``."""
     camel = re.sub(r"_([a-z0-9])", lambda m: m.group(1).upper(), setting)
     return "set" + camel[:1].upper() + camel[1:]
+
+
+#: `OMPL_COUNTS` by their setters' names, so that ``numSamples`` is bounded as ``num_samples``.
+OMPL_SETTINGS: dict[str, Setting] = {_setter_name(s.name): s for s in OMPL_COUNTS}
+
+
+def _bounded(planner: str, key: str, value: Any, setter: Callable[[Any], Any]) -> Any:
+    """``value`` for the OMPL setting ``key``, checked: a declared count within its range, any
+    other setter's whole number within `MAX_OMPL_INTEGER` of 0, a real number finite
+    (SettingError)."""
+    what = f"{planner} {key}"
+    declared = OMPL_SETTINGS.get(_setter_name(key))
+    if declared is not None:
+        return declared.parse(value, what)
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        return value
+    if _takes_int(setter):
+        return integer(value, what, low=-MAX_OMPL_INTEGER, high=MAX_OMPL_INTEGER)
+    if not math.isfinite(value):
+        raise SettingError(f"{what} must be a finite number, got {value!r}")
+    return value
+
+
+def _takes_int(setter: Callable[[Any], Any]) -> bool:
+    """Whether an OMPL setter takes an int: nanobind's signature, its docstring's first line,
+    says so (``setNumSamples(self, numSamples: int) -> None``)."""
+    signature = (getattr(setter, "__doc__", None) or "").partition("\n")[0]
+    return re.search(r":\s*int\)", signature) is not None
 
 
 def _ompl_factory(name: str) -> PlannerFactory:
@@ -60,6 +110,7 @@ def _ompl_factory(name: str) -> PlannerFactory:
             setter = getattr(planner, _setter_name(key), None)
             if setter is None:
                 raise SettingError(f"{name}: unknown setting {key!r} (no {_setter_name(key)})")
+            value = _bounded(name, key, value, setter)
             try:
                 setter(value)
             except (TypeError, ValueError, RuntimeError) as exc:  # OMPL's refusals too
