@@ -4,11 +4,17 @@ without outputs.
 Each notebook runs in a fresh python3 kernel with the working directory ``notebooks/``,
 ``TEASTAR_NOTEBOOK_SMALL=1`` (few runs, few scenarios, short time limits) and
 ``TEASTAR_NOTEBOOK_OUT`` set to a temporary folder for the files it writes.
+
+What a notebook says about its results is printed by the cells under its "## Reading the
+results" heading, from the data its tables show: every measured number in that text (one with
+a decimal point) must be one the notebook's other outputs show, so the text cannot contradict
+them, and notebook 02's comparisons of TEA* with grid A* must point the way its numbers do.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import time
 from pathlib import Path
 
@@ -50,15 +56,84 @@ EXPECTED: dict[str, tuple[list[str], list[str]]] = {
 }
 
 
+#: A measured number as the notebooks print them: 0.000713, 3.80, 7.460e-05, 179,488.5
+NUMBER = re.compile(r"(?<![\w.])\d[\d,]*\.\d+(?:e[-+]?\d+)?")
+READING = "## Reading the results"
+SMALL_MODE = 'SMALL = os.environ.get("TEASTAR_NOTEBOOK_SMALL") == "1"'
+
+
+def cell_text(cell: nbformat.NotebookNode) -> str:
+    """What one cell printed or displayed as text."""
+    parts = []
+    for out in cell.get("outputs", []):
+        parts.append(out.get("text", ""))
+        data = out.get("data", {})
+        parts += [data.get("text/plain", ""), data.get("text/markdown", "")]
+    return "\n".join(parts)
+
+
 def output_text(nb: nbformat.NotebookNode) -> str:
     """Everything the notebook's cells printed or displayed as text."""
-    parts = []
+    return "\n".join(cell_text(cell) for cell in nb.cells)
+
+
+def reading_and_rest(nb: nbformat.NotebookNode) -> tuple[str, str]:
+    """(the outputs of the cells under the "Reading the results" heading, all other outputs)."""
+    reading, rest, inside = [], [], False
     for cell in nb.cells:
-        for out in cell.get("outputs", []):
-            parts.append(out.get("text", ""))
-            data = out.get("data", {})
-            parts += [data.get("text/plain", ""), data.get("text/markdown", "")]
-    return "\n".join(parts)
+        if cell.cell_type == "markdown":
+            inside = cell.source.startswith(READING)
+        else:
+            (reading if inside else rest).append(cell_text(cell))
+    return "\n".join(reading), "\n".join(rest)
+
+
+def check_reading(name: str, nb: nbformat.NotebookNode) -> None:
+    """The reading's numbers are the data's, and notebook 02's comparisons follow them."""
+    reading, rest = reading_and_rest(nb)
+    numbers = NUMBER.findall(reading)
+    assert numbers, f"{name}: no measured number under {READING!r}"
+    shown = set(NUMBER.findall(rest))
+    assert not [n for n in numbers if n not in shown], f"{name}: not in the tables: {reading}"
+    if name.startswith("02-"):
+        pairs = re.findall(r"(\S+) s, (below|above|equal to) GridAstar's (\S+) s", reading)
+        assert pairs, reading
+        for a, word, b in pairs:
+            expected = {"below": float(a) < float(b), "above": float(a) > float(b)}
+            assert expected.get(word, a == b), f"{name}: {a} {word} {b}"
+
+
+def test_the_reading_check_catches_a_contradiction() -> None:
+    table = nbformat.v4.new_code_cell(
+        outputs=[nbformat.v4.new_output("stream", name="stdout", text="| 0.000377 | 0.00119 |")]
+    )
+    heading = nbformat.v4.new_markdown_cell(READING)
+    nb = nbformat.v4.new_notebook(cells=[table, heading, nbformat.v4.new_code_cell()])
+    for text, fails in [
+        ("TEAstar 0.000377 s, below GridAstar's 0.00119 s", False),
+        ("TEAstar 0.000377 s, above GridAstar's 0.00119 s", True),
+        ("TEAstar 1.99 s, below GridAstar's 1.90 s", True),
+    ]:
+        nb.cells[2].outputs = [nbformat.v4.new_output("stream", name="stdout", text=text)]
+        if fails:
+            with pytest.raises(AssertionError):
+                check_reading("02-x", nb)
+        else:
+            check_reading("02-x", nb)
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_notebook_states_its_run_time_and_quick_mode(name: str) -> None:
+    nb = nbformat.read(NOTEBOOKS / name, as_version=4)
+    intro = nb.cells[0].source
+    assert "**Run time**" in intro and "`TEASTAR_NOTEBOOK_SMALL=1`" in intro
+    assert "full run took" in intro and "FULL_TIME" not in intro and "QUICK_TIME" not in intro
+    assert SMALL_MODE in nb.cells[1].source
+    assert any(c.source.startswith(READING) for c in nb.cells if c.cell_type == "markdown")
+
+
+def test_readme_names_the_quick_mode() -> None:
+    assert "TEASTAR_NOTEBOOK_SMALL=1" in (ROOT / "README.md").read_text()
 
 
 def test_every_notebook_is_tested() -> None:
@@ -98,6 +173,10 @@ def test_notebook_runs(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     elapsed = time.perf_counter() - t0
     errors = [o for c in nb.cells for o in c.get("outputs", []) if o.output_type == "error"]
     assert not errors
+    # no library noise: nothing on stderr (OMPL's warnings, deprecations, leak reports)
+    noise = [o.text for c in nb.cells for o in c.get("outputs", []) if o.get("name") == "stderr"]
+    assert not noise, f"{name}: {noise}"
+    check_reading(name, nb)
     for file in files:
         assert (out / file).is_file() and (out / file).stat().st_size > 0, f"{name}: no {file}"
     text = output_text(nb)
