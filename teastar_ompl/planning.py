@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from teastar_ompl.errors import QueryError
+from teastar_ompl.errors import QueryError, SettingError
 from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.search import (
     KERNELS,
@@ -196,7 +196,7 @@ def plan(
     QueryError for a start or goal off the map or blocked, SettingError for a bad setting.
     """
     if planner not in KERNELS:
-        raise QueryError(f"unknown planner {planner!r}; choose from {', '.join(KERNELS)}")
+        raise SettingError(f"unknown planner {planner!r}; choose from {', '.join(KERNELS)}")
     start = query_cell(grid_map, start_xy, "start")
     goal = query_cell(grid_map, goal_xy, "goal")
     grid = search_grid(grid_map)
@@ -231,3 +231,21 @@ def plan(
         switch=switch,
         time_repeats=len(times),
     )
+
+
+__all__ = [
+    "WARM_BUDGET_S",
+    "WARM_LONG_S",
+    "WARM_MAX_REPEATS",
+    "WARM_MIN_REPEATS",
+    "Cell",
+    "MapPlan",
+    "Point",
+    "join_cell",
+    "path_points",
+    "plan",
+    "query_cell",
+    "run_search",
+    "search_grid",
+    "segment_checker",
+]

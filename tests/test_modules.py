@@ -97,29 +97,7 @@ PUBLIC = sorted(
 # Modules being restructured (issue 17) that have no ``__all__`` yet: each is an expected
 # failure, and a strict one, so that it fails once the module declares ``__all__`` until it
 # is taken off this list.
-NOT_YET = frozenset(
-    f"teastar_ompl.{name}"
-    for name in (
-        "planners.benchmark_extras",
-        "planners.grid_astar",
-        "planners.grid_jps",
-        "planners.registry",
-        "planners.space",
-        "planners.teastar",
-        "planners.validity",
-        "planning",
-        "search.astar_search",
-        "search.batch",
-        "search.bitrows",
-        "search.driver",
-        "search.jps_search",
-        "search.line_of_sight",
-        "search.result",
-        "search.search_grid",
-        "search.settings",
-        "search.teastar_search",
-    )
-)
+NOT_YET: frozenset[str] = frozenset()  # every public module declares its exports
 
 
 @pytest.mark.parametrize(

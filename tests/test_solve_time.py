@@ -13,7 +13,6 @@ import itertools
 import math
 from pathlib import Path
 
-import numpy as np
 import ompl.base as ob
 import ompl.geometric as og
 import ompl.util as ou
@@ -115,9 +114,12 @@ def test_se2_paths_follow_their_segments() -> None:
             if (x0, y0) != (x1, y1):
                 heading = math.atan2(y1 - y0, x1 - x0)
                 assert a0 == pytest.approx(heading) and a1 == pytest.approx(heading)
-        xy = np.array([(x, y) for x, y, _ in poses])
+        # the planar plan's points, less the cell centres the exact start and goal skip on
+        # SE2 (they see the waypoint after them)
+        xy = {(x, y) for x, y, _ in poses}
         planar = plan(arena, (5, 5), (90, 90), "teastar" if planner_class is TEAstar else "astar")
-        assert np.allclose(np.unique(xy, axis=0), np.unique(planar.path, axis=0))
+        points = {tuple(p) for p in planar.path.tolist()}
+        assert xy <= points and len(points - xy) <= 2
     del ss
 
 

@@ -108,3 +108,10 @@ def record_extras(bench: ot.Benchmark, planners: Sequence[Any]) -> int:
         annotated += len(runs)
     experiment.planners = recorded  # the experiment is the benchmark's own: this stores it
     return annotated
+
+
+__all__ = [
+    "format_extra",
+    "format_setting",
+    "record_extras",
+]

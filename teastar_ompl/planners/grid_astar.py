@@ -22,3 +22,8 @@ class GridAstar(GridPlanner):
     NAME: ClassVar[str] = "GridAstar"
     KERNEL: ClassVar[str] = "astar"
     SEARCH: ClassVar[type] = AstarSearch
+
+
+__all__ = [
+    "GridAstar",
+]

@@ -21,3 +21,8 @@ class GridJPS(GridPlanner):
     NAME: ClassVar[str] = "GridJPS"
     KERNEL: ClassVar[str] = "jps"
     SEARCH: ClassVar[type] = JpsSearch
+
+
+__all__ = [
+    "GridJPS",
+]

@@ -212,3 +212,16 @@ def discretise(si: ob.SpaceInformation, resolution: float) -> GridMap:
             plane.set(state, x0 + resolution * (col + 0.5), y)
             occupied[row, col] = not (si.satisfiesBounds(state) and si.isValid(state))
     return GridMap(occupied, resolution, (x0, y0), name="discretised")
+
+
+__all__ = [
+    "MOTION_VALIDATORS",
+    "SPACES",
+    "Plane",
+    "default_resolution",
+    "discretise",
+    "grid_map_of",
+    "make_setup",
+    "set_query",
+    "space_bounds",
+]

@@ -43,3 +43,8 @@ class TEAstar(GridPlanner):
 
 
 _PHASE_COLUMNS = {phase: f"teastar {phase} time REAL" for phase in PHASES}
+
+
+__all__ = [
+    "TEAstar",
+]

@@ -262,3 +262,11 @@ class PixelMotionValidator(ob.MotionValidator):
         a = self.to_cells(float(x0), float(y0))
         b = self.to_cells(float(x1), float(y1))
         return bool(kernel(blocked, stride, w, h, *a, *b))
+
+
+__all__ = [
+    "CheckClock",
+    "PixelMotionValidator",
+    "PixelValidityChecker",
+    "watch_checks",
+]

@@ -294,3 +294,21 @@ def astar(
     search = AstarSearch(grid, start, goal, **settings)
     search.step()
     return search.result()
+
+
+__all__ = [
+    "BOUNDED",
+    "FOUND",
+    "NO_PARENT",
+    "NO_PATH",
+    "NO_STOP",
+    "PARENT_MASK",
+    "RUNNING",
+    "AstarSearch",
+    "astar",
+    "astar_begin",
+    "astar_run",
+    "astar_turns_into",
+    "extract_path",
+    "fill_heuristic",
+]

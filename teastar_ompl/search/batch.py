@@ -480,3 +480,18 @@ def solve_many(
         shorten_times,
         np.array(OUTCOMES)[outcomes] if bounded else np.empty(0, dtype="<U9"),
     )
+
+
+__all__ = [
+    "KIND_ASTAR",
+    "KIND_JPS",
+    "KIND_THETA",
+    "MODES",
+    "OUTCOMES",
+    "BatchResult",
+    "batch_settings",
+    "check_queries",
+    "default_threads",
+    "solve_kernel",
+    "solve_many",
+]

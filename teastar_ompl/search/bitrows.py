@@ -61,3 +61,10 @@ def _pack(blocked: np.ndarray) -> np.ndarray:
 def packed(grid: SearchGrid) -> PackedGrid:
     """The grid's packed copies, built on first use and kept with the grid."""
     return grid.derived("jps.packed", PackedGrid)
+
+
+__all__ = [
+    "FRONT",
+    "PackedGrid",
+    "packed",
+]

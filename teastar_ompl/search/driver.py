@@ -149,3 +149,8 @@ class KernelSearch:
     def _path(self, turns_only: bool) -> np.ndarray:
         """The found path as (n, 2) int64 (col, row) vertices, start to goal."""
         raise NotImplementedError
+
+
+__all__ = [
+    "KernelSearch",
+]

@@ -473,3 +473,24 @@ def jps(
     search = JpsSearch(grid, start, goal, **settings)
     search.step()
     return search.result()
+
+
+__all__ = [
+    "BOUNDED",
+    "DIAG_A",
+    "DIAG_B",
+    "DIR_MASK",
+    "FOUND",
+    "NO_DIR",
+    "NO_PATH",
+    "RUNNING",
+    "SIDE_A",
+    "SIDE_B",
+    "JpsSearch",
+    "jps",
+    "jps_begin",
+    "jps_extract",
+    "jps_path_into",
+    "jps_run",
+    "window",
+]

@@ -13,13 +13,12 @@ import math
 import numpy as np
 
 from teastar_ompl.search._kernel_cache import njit
+from teastar_ompl.search.octile import U
 from teastar_ompl.search.search_grid import SearchGrid
 
 # How close two boundary crossings must be to count as one vertex crossing; conservative for
 # arbitrary points, exact (zero) for cell centres, whose crossing ratios divide exactly.
 _VERTEX_TOL = 1e-9
-# Unsigned indices spare numba's negative-index check on every access (see astar_search).
-U = np.uint64
 
 
 @njit(cache=True, nogil=True, _nrt=False)  # allocates nothing: no reference counting
@@ -171,3 +170,13 @@ def point_segment_clear(grid: SearchGrid, x0: float, y0: float, x1: float, y1: f
             float(y1),
         )
     )
+
+
+__all__ = [
+    "centres_clear",
+    "line_cells",
+    "line_clear",
+    "point_segment_clear",
+    "segment_clear",
+    "trace_centres",
+]

@@ -77,3 +77,11 @@ class TeastarResult(SearchResult):
 def not_found(expansions: int, time_s: float) -> SearchResult:
     """A result for a goal the search cannot reach."""
     return SearchResult(False, np.empty((0, 2), dtype=np.int64), math.inf, expansions, time_s)
+
+
+__all__ = [
+    "SearchResult",
+    "SearchStatus",
+    "TeastarResult",
+    "not_found",
+]

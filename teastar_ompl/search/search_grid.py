@@ -192,3 +192,20 @@ class SearchGrid:
         if not self.is_free(*cell):
             where = "outside the grid" if not self.contains(*cell) else "on an obstacle"
             raise QueryError(f"{name} cell {tuple(cell)} is {where}")
+
+
+__all__ = [
+    "CLOSED",
+    "CTL_EXPANSIONS",
+    "CTL_GOAL",
+    "CTL_HEAP_SIZE",
+    "CTL_SIZE",
+    "CTL_STAMP",
+    "CTL_START",
+    "CTL_STATUS",
+    "MAX_PADDED_CELLS",
+    "SearchGrid",
+    "Workspace",
+    "WorkspaceArrays",
+    "legal_moves",
+]

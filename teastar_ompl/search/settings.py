@@ -133,3 +133,20 @@ def _check(kernel: str, given: Mapping[str, Any]) -> dict[str, Any]:
         if settings["precompute_heuristic"]:
             raise SettingError(f"{kernel}: precompute_heuristic applies to search='astar' only")
     return settings
+
+
+__all__ = [
+    "ALL_SETTINGS",
+    "BOUND",
+    "CONNECTIVITY",
+    "DEFAULT_PROXIMITY",
+    "EIGHT_ONLY",
+    "KERNELS",
+    "KERNEL_SETTINGS",
+    "PRECOMPUTE_HEURISTIC",
+    "PROXIMITY",
+    "SEARCH",
+    "SHORTEN",
+    "WEIGHT",
+    "kernel_settings",
+]

@@ -350,3 +350,12 @@ def teastar(
     search = TeastarSearch(grid, start, goal, **settings)
     search.step()
     return search.result()
+
+
+__all__ = [
+    "PHASES",
+    "TeastarSearch",
+    "switch_index",
+    "switch_search",
+    "teastar",
+]
