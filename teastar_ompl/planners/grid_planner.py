@@ -29,7 +29,7 @@ import itertools
 import math
 import time
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 import ompl.base as ob
@@ -120,6 +120,10 @@ class Prepared:
     kernel_settings: dict[str, Any]
     extras: dict[str, Any]  # the run extras that are the same for every solve
     checker: Any  # the validity checker the grid was read from: another one makes it stale
+    # the exact start and goal cut straight to the next waypoint in sight: on an SE2 space (no
+    # turn on the spot for a move shorter than a cell) and for shortened paths (the shortest
+    # way on)
+    straight_joins: bool
 
 
 @dataclass(frozen=True)
@@ -132,8 +136,7 @@ class PendingSearch:
     search: Any
 
 
-@dataclass(frozen=True)
-class Query:
+class Query(NamedTuple):
     """A solve's start and goal as (x, y, yaw) poses (yaw 0 in the plane) and the free cells
     they join."""
 
@@ -191,11 +194,16 @@ class GridPlanner(ob.Planner):
         )
 
     def __setattr__(self, name: str, value: Any) -> None:
-        # a misspelt setting (planner.wieght = 2) would otherwise be a new attribute, silently
-        if not name.startswith("_") and not hasattr(type(self), name) and name not in _PUBLIC:
+        # A misspelt setting (planner.wieght = 2) would otherwise be a new attribute, silently.
+        # The planner's own attributes go straight into its __dict__: a solve sets some, and
+        # the generic path through the binding costs microseconds each.
+        if name[0] == "_" or name in _PUBLIC:
+            self.__dict__[name] = value
+        elif hasattr(type(self), name):
+            super().__setattr__(name, value)  # a setting's descriptor checks the value
+        else:
             settings = ", ".join(s.name for s in self.SETTINGS)
             raise SettingError(f"{self.NAME}: unknown setting {name!r}; settings are {settings}")
-        super().__setattr__(name, value)
 
     # -- settings --------------------------------------------------------------------------------
     def settings(self) -> dict[str, Any]:
@@ -263,17 +271,19 @@ class GridPlanner(ob.Planner):
             if grid_map is None:
                 grid_map = discretise(si, self.resolution or default_resolution(si))
             build_time = 0.0 if exact else time.perf_counter() - t0
+            plane, settings = Plane.of(si.getStateSpace()), self.kernel_settings()
             self._prepared = Prepared(
                 grid_map=grid_map,
                 grid=search_grid(grid_map),
-                plane=Plane.of(si.getStateSpace()),
+                plane=plane,
                 exact=exact,
-                kernel_settings=self.kernel_settings(),
+                kernel_settings=settings,
                 extras={
                     "grid cells INTEGER": grid_map.width * grid_map.height,
                     "grid build time REAL": build_time,
                 },
                 checker=si.getStateValidityChecker(),
+                straight_joins=plane.se2 or bool(settings.get("shorten")),
             )
         return self._prepared
 
@@ -401,7 +411,7 @@ class GridPlanner(ob.Planner):
         """Add the path start, turning points, goal (world points) as the solution."""
         (sx, sy, start_yaw), (gx, gy, goal_yaw) = query.start, query.goal
         buffer = self.state_buffer()
-        if buffer is not None and prep.exact and not self._straight_joins:
+        if buffer is not None and prep.exact and not prep.straight_joins:
             # in the plane on our own map: the points go straight into the states' values
             buffer.reserve(len(turns) + 2)  # the start, the turning points, the goal
             n = self._write_points(turns, prep.grid_map.cell_frame, sx, sy, gx, gy, buffer.rows)
@@ -409,16 +419,9 @@ class GridPlanner(ob.Planner):
             pdef.addSolutionPath(path, False, 0.0, self.getName())
             return Status.EXACT_SOLUTION
         points = path_points(prep.grid_map, (sx, sy), turns, (gx, gy))
-        if self._straight_joins:
+        if prep.straight_joins:
             points = self._joined_straight(prep, points)
         return self._add_solution(pdef, prep, pdef.getGoal(), points.tolist(), start_yaw, goal_yaw)
-
-    @property
-    def _straight_joins(self) -> bool:
-        """Whether the joins of the exact start and goal cut straight to the next waypoint in
-        sight: on an SE2 space (no turn on the spot for a move shorter than a cell) and for
-        shortened paths (the shortest way on)."""
-        return self.prepared().plane.se2 or bool(self.kernel_settings().get("shorten"))
 
     def _joined_straight(self, prep: Prepared, points: np.ndarray) -> np.ndarray:
         """``points`` without the first (last) cell centre where the exact start (goal) sees

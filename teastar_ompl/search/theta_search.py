@@ -50,12 +50,18 @@ RUNNING, FOUND, NO_PATH, BOUNDED = (int(s) for s in SearchStatus)
 _NO_CELLS = np.empty(0, dtype=np.int64)
 
 
+#: Cells of line walks that count as one expansion against a slice's budget: a walk to a far
+#: parent costs far more than an expansion, and a slice must end in bounded time.
+WALK_PER_EXPANSION = 16
+
+
 @njit(cache=True, nogil=True, _nrt=False, inline="always")
-def _sees(blocked, stride, a, b, none):
-    # ``none``: an empty array, so the walk records nothing (and allocates nothing)
+def _sight(blocked, stride, a, b, none):
+    """(cells walked, whether ``a`` sees ``b``); ``none``: an empty array, so the walk records
+    nothing (and allocates nothing)."""
     return trace_centres(
         blocked, stride, a % stride - 1, a // stride - 1, b % stride - 1, b // stride - 1, none
-    )[1]
+    )
 
 
 @njit(cache=True, nogil=True, _nrt=False)
@@ -79,8 +85,9 @@ def theta_begin(stride, ws, start, goal, weight):
 
 @njit(cache=True, nogil=True, _nrt=False)
 def theta_run(blocked, moves, stride, ws, weight, max_expansions, none):
-    """Expand up to ``max_expansions`` nodes; returns the status (also kept in ``ctl``).
-    ``none`` is an empty int64 array (the line walks record nothing)."""
+    """Expand up to ``max_expansions`` nodes, counting every `WALK_PER_EXPANSION` cells of
+    line walks as one more; returns the status (also kept in ``ctl``). ``none`` is an empty
+    int64 array (the line walks record nothing)."""
     g, stamp, state, parent, heap_node, heap_key, ctl = ws
     if ctl[CTL_STATUS] != RUNNING:
         return ctl[CTL_STATUS]
@@ -90,8 +97,9 @@ def theta_run(blocked, moves, stride, ws, weight, max_expansions, none):
     gc = goal % stride
     gr = goal // stride
     done = 0
+    walked = 0
     status = RUNNING
-    while done < max_expansions:
+    while done + walked // WALK_PER_EXPANSION < max_expansions:
         u = -1
         while size > 0:
             u = np.int64(lazy_pop(heap_node, heap_key, size))
@@ -104,7 +112,11 @@ def theta_run(blocked, moves, stride, ws, weight, max_expansions, none):
             break
         legal = moves[U(u)]
         p = np.int64(parent[U(u)])
-        if p != u and not _sees(blocked, stride, p, u, none):
+        seen = True
+        if p != u:
+            cells, seen = _sight(blocked, stride, p, u, none)
+            walked += cells
+        if not seen:
             # the parent assumed when u was offered is out of sight: the best expanded
             # neighbour instead (the one that offered u is among them)
             best = np.inf
