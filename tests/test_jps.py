@@ -11,8 +11,7 @@ import pytest
 from conftest import DATA, SHARED
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
+from oracles import dijkstra_lengths
 
 from teastar_ompl.errors import QueryError, TeastarError
 from teastar_ompl.maps import GridMap
@@ -26,27 +25,6 @@ from teastar_ompl.search.teastar_search import switch_search
 
 MOVINGAI = SHARED / "movingai"  # the shared Moving AI benchmark maps
 SHARED_MAPS = ("arena2", "maze512-1-0", "random512-10-0", "AcrosstheCape", "Berlin_0_1024")
-MOVES = [(dc, dr) for dc in (-1, 0, 1) for dr in (-1, 0, 1) if dc or dr]
-
-
-def dijkstra_lengths(occ: np.ndarray, source: tuple[int, int]) -> np.ndarray:
-    """Shortest lengths from ``source`` by scipy's Dijkstra on the explicit 8-connected move
-    graph without corner cutting (as tests/test_search.py builds it)."""
-    h, w = occ.shape
-    free = ~occ
-    rows, cols, costs = [], [], []
-    for r, c in zip(*np.nonzero(free), strict=True):
-        for dc, dr in MOVES:
-            c2, r2 = c + dc, r + dr
-            if not (0 <= c2 < w and 0 <= r2 < h) or not free[r2, c2]:
-                continue
-            if dc and dr and not (free[r, c2] and free[r2, c]):
-                continue
-            rows.append(r * w + c)
-            cols.append(r2 * w + c2)
-            costs.append(math.sqrt(2) if dc and dr else 1.0)
-    graph = coo_matrix((costs, (rows, cols)), shape=(h * w, h * w)).tocsr()
-    return dijkstra(graph, indices=source[1] * w + source[0]).reshape(h, w)
 
 
 def legal_polyline(occ: np.ndarray, path: np.ndarray) -> bool:

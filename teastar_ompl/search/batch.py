@@ -93,10 +93,12 @@ def _fresh_stamp(stamp, ctl):
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def _search(kind, blocked, moves, bits, stride, ws, start, goal, eight, weight, hfull, stop, none):
+def _search(kind, grid, ws, start, goal, weight, hfull, stop, none):
     """One whole search from ``start`` to ``goal``: (status, length or inf, expansions).
-    ``bits``: the packed copies (JPS); ``ws``: the workspace's arrays; ``stop``: the stop key
-    (`astar_search.astar_run`); ``none``: an empty int64 array."""
+    ``grid``: (blocked, moves, packed copies for JPS, stride, eight); ``ws``: the workspace's
+    arrays; ``stop``: the stop key (`astar_search.astar_run`); ``none``: an empty int64
+    array."""
+    blocked, moves, bits, stride, eight = grid
     g, stamp, ctl = ws.g, ws.stamp, ws.ctl
     _fresh_stamp(stamp, ctl)
     big = np.int64(1) << 62
@@ -141,6 +143,7 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
         fixed
     )
     lengths, expansions, times, modes, switches, raw, shorten_times, outcomes = out
+    grid = (blocked, moves, bits, stride, eight)
     none = cells[:0]
     t_prev = _clock_ns()
     for i in range(queries.shape[0]):
@@ -172,19 +175,7 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
                 n = 2
         else:
             status, length, expanded = _search(
-                kind,
-                blocked,
-                moves,
-                bits,
-                stride,
-                ws,
-                origin,
-                goal,
-                eight,
-                weight,
-                hfull,
-                NO_STOP,
-                none,
+                kind, grid, ws, origin, goal, weight, hfull, NO_STOP, none
             )
             found = status == FOUND
             length += straight
@@ -199,19 +190,7 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
                 # least key (at most (1 + bound) C*) reaches the incumbent (see TeastarSearch;
                 # the margin covers the keys' tie-break)
                 status, found_length, more = _search(
-                    kind,
-                    blocked,
-                    moves,
-                    bits,
-                    stride,
-                    ws,
-                    start,
-                    goal,
-                    eight,
-                    1.0 + bound,
-                    hfull,
-                    length * (1.0 + 1e-9),
-                    none,
+                    kind, grid, ws, start, goal, 1.0 + bound, hfull, length * (1.0 + 1e-9), none
                 )
                 expanded += more
                 outcome = 2

@@ -18,6 +18,7 @@ import numpy as np
 
 from teastar_ompl.search.result import SearchResult, SearchStatus, not_found
 from teastar_ompl.search.search_grid import CTL_EXPANSIONS, CTL_STATUS, SearchGrid
+from teastar_ompl.search.settings import EIGHT_ONLY, SHORTEN, WEIGHT, kernel_settings
 from teastar_ompl.search.shortening import shorten
 
 _FOUND = int(SearchStatus.FOUND)
@@ -151,6 +152,46 @@ class KernelSearch:
         raise NotImplementedError
 
 
-__all__ = [
-    "KernelSearch",
-]
+class EightConnectedSearch(KernelSearch):
+    """A `KernelSearch` whose settings are ``weight`` and ``shorten`` on 8 moves only (jump
+    point search, Theta*); a subclass names its `KERNEL` and starts it in `_begin`.
+
+    Args:
+        grid: the grid; its workspace (shared with A*) serves one search at a time.
+        connectivity: 8 only (accepted so that A*'s settings pass through unchanged).
+        weight: heuristic weight (1 = optimal for JPS, the usual Theta*).
+        shorten: shorten the path found (`shortening`).
+
+    Raises:
+        QueryError: a start or goal outside the grid or blocked.
+        SettingError: a bad setting.
+    """
+
+    KERNEL = ""
+
+    def __init__(
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        *,
+        connectivity: int = EIGHT_ONLY.default,
+        weight: float = WEIGHT.default,
+        shorten: bool = SHORTEN.default,
+    ) -> None:
+        t0 = time.perf_counter()
+        settings = kernel_settings(
+            self.KERNEL, {"connectivity": connectivity, "weight": weight, "shorten": shorten}
+        )
+        self.weight = settings["weight"]
+        self.stop_key = math.inf  # bounded TEA* sets its own (A* and JPS take one)
+        self._claim(grid, start, goal, settings["shorten"])
+        self._begin()
+        self.time_s = time.perf_counter() - t0
+
+    def _begin(self) -> None:
+        """Seed the kernel's open list (the workspace is claimed)."""
+        raise NotImplementedError
+
+
+__all__ = ["EightConnectedSearch", "KernelSearch"]

@@ -24,7 +24,6 @@ copies (2 bits = 0.25, plus at most 64 bytes a grid): 31.25 of the 32 allowed.
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 import numpy as np
@@ -32,7 +31,7 @@ from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
 from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.bitrows import FRONT, PackedGrid, packed
-from teastar_ompl.search.driver import KernelSearch
+from teastar_ompl.search.driver import EightConnectedSearch
 from teastar_ompl.search.heaps import lazy_compact, lazy_pop, lazy_push
 from teastar_ompl.search.octile import DCOL, DROW, SQRT2, TIE, U, octile
 from teastar_ompl.search.polyline import turning_points
@@ -47,7 +46,6 @@ from teastar_ompl.search.search_grid import (
     CTL_STATUS,
     SearchGrid,
 )
-from teastar_ompl.search.settings import EIGHT_ONLY, SHORTEN, WEIGHT, kernel_settings
 
 DIR_MASK = 0x0F
 NO_DIR = np.uint8(0x08)  # the start: entered from nowhere, all eight directions open
@@ -410,43 +408,19 @@ def _turn(u, v, stride):
 # -- Python driver ------------------------------------------------------------------------------
 
 
-class JpsSearch(KernelSearch):
-    """A resumable jump point search from ``start`` to ``goal`` (cells as (col, row)).
-
-    Args:
-        grid: the grid; its workspace (shared with A*) serves one search at a time.
-        connectivity: 8 only (accepted so that A*'s settings pass through unchanged).
-        weight: heuristic weight (1 = optimal).
-        shorten: shorten the path found (`shortening`).
+class JpsSearch(EightConnectedSearch):
+    """A resumable jump point search from ``start`` to ``goal`` (cells as (col, row));
+    settings as `EightConnectedSearch` (``weight``, ``shorten``).
 
     Call `step` until it returns something other than RUNNING, then `result`. The result's
     ``path`` holds turning points only; ``expansions`` counts jump points expanded.
-
-    Raises:
-        QueryError: a start or goal outside the grid or blocked.
-        SettingError: a bad setting.
     """
 
-    def __init__(
-        self,
-        grid: SearchGrid,
-        start: tuple[int, int],
-        goal: tuple[int, int],
-        *,
-        connectivity: int = EIGHT_ONLY.default,
-        weight: float = WEIGHT.default,
-        shorten: bool = SHORTEN.default,
-    ) -> None:
-        t0 = time.perf_counter()
-        settings = kernel_settings(
-            "jps", {"connectivity": connectivity, "weight": weight, "shorten": shorten}
-        )
-        self.weight = settings["weight"]
-        self.stop_key = np.inf  # bounded TEA* sets its own (see jps_run)
-        self._claim(grid, start, goal, settings["shorten"])
-        self._packed: PackedGrid = packed(grid)
-        jps_begin(grid.stride, self._ws.arrays, self._start, self._goal, self.weight)
-        self.time_s = time.perf_counter() - t0
+    KERNEL = "jps"
+
+    def _begin(self) -> None:
+        self._packed: PackedGrid = packed(self.grid)
+        jps_begin(self.grid.stride, self._ws.arrays, self._start, self._goal, self.weight)
 
     def _run(self, max_expansions: int) -> int:
         grid = self.grid

@@ -22,13 +22,12 @@ for the parents: the A* workspace as it is, no memory of its own.
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 import numpy as np
 
 from teastar_ompl.search._kernel_cache import njit
-from teastar_ompl.search.driver import KernelSearch
+from teastar_ompl.search.driver import EightConnectedSearch
 from teastar_ompl.search.heaps import lazy_compact, lazy_pop, lazy_push
 from teastar_ompl.search.line_of_sight import trace_centres
 from teastar_ompl.search.octile import DCOL, DROW, SQRT2, TIE, U, euclidean
@@ -44,7 +43,6 @@ from teastar_ompl.search.search_grid import (
     CTL_STATUS,
     SearchGrid,
 )
-from teastar_ompl.search.settings import EIGHT_ONLY, SHORTEN, WEIGHT, kernel_settings
 
 RUNNING, FOUND, NO_PATH, BOUNDED = (int(s) for s in SearchStatus)
 _NO_CELLS = np.empty(0, dtype=np.int64)
@@ -200,41 +198,19 @@ def _chain(parent: np.ndarray, stride: int, start: int, goal: int) -> np.ndarray
     return np.stack([cols - 1, rows - 1], axis=1)
 
 
-class ThetaSearch(KernelSearch):
-    """A resumable Lazy Theta* search from ``start`` to ``goal`` (cells as (col, row)).
-
-    Args:
-        grid: the grid; its workspace (shared with A*) serves one search at a time.
-        connectivity: 8 only (accepted so that A*'s settings pass through unchanged).
-        weight: heuristic weight (1: the usual Theta*).
-        shorten: shorten the path found (`shortening`; Theta*'s paths rarely shorten much).
+class ThetaSearch(EightConnectedSearch):
+    """A resumable Lazy Theta* search from ``start`` to ``goal`` (cells as (col, row));
+    settings as `EightConnectedSearch` (``weight``, ``shorten``: Theta*'s paths rarely
+    shorten much).
 
     Call `step` until it returns something other than RUNNING, then `result`. Paths are
     their turning points; ``length`` is their Euclidean length in cells.
-
-    Raises:
-        QueryError: a start or goal outside the grid or blocked.
-        SettingError: a bad setting.
     """
 
-    def __init__(
-        self,
-        grid: SearchGrid,
-        start: tuple[int, int],
-        goal: tuple[int, int],
-        *,
-        connectivity: int = EIGHT_ONLY.default,
-        weight: float = WEIGHT.default,
-        shorten: bool = SHORTEN.default,
-    ) -> None:
-        t0 = time.perf_counter()
-        settings = kernel_settings(
-            "theta", {"connectivity": connectivity, "weight": weight, "shorten": shorten}
-        )
-        self.weight = settings["weight"]
-        self._claim(grid, start, goal, settings["shorten"])
-        theta_begin(grid.stride, self._ws.arrays, self._start, self._goal, self.weight)
-        self.time_s = time.perf_counter() - t0
+    KERNEL = "theta"
+
+    def _begin(self) -> None:
+        theta_begin(self.grid.stride, self._ws.arrays, self._start, self._goal, self.weight)
 
     def _run(self, max_expansions: int) -> int:
         grid = self.grid
