@@ -143,3 +143,41 @@ def test_ompl_planners_in_threads_equal_serial(random_map, name, settings) -> No
     )
     for k, got in enumerate(answers):
         assert (got[-k:] + got[:-k] if k else got) == serial
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_a_long_scen_stops_within_a_second_of_a_signal(sig, tmp_path) -> None:
+    """The compiled loops run in chunks of about 50 ms, so `teastar scen` hears a signal
+    between two of them (before, it ran the whole file in one call)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    scen = DATA / "random512-10-0.map.scen"
+    # theta on the whole file, three times over: several seconds of compiled work
+    many = tmp_path / "many.map.scen"
+    lines = scen.read_text().splitlines()
+    many.write_text("\n".join([lines[0], *lines[1:] * 3]) + "\n")
+    (tmp_path / "random512-10-0.map").write_bytes((DATA / "random512-10-0.map").read_bytes())
+    command = [
+        sys.executable,
+        "-m",
+        "teastar_ompl.cli",
+        "scen",
+        str(many),
+        "--planner",
+        "theta",
+        "--threads",
+        "1",
+        "--map",
+        str(tmp_path / "random512-10-0.map"),
+    ]
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)  # loaded and solving
+    assert proc.poll() is None, proc.communicate()
+    t0 = time.perf_counter()
+    proc.send_signal(getattr(signal, sig))
+    _, err = proc.communicate(timeout=30)
+    assert time.perf_counter() - t0 < 1.0
+    assert proc.returncode == 130 and "interrupted" in err, err
