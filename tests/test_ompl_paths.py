@@ -27,7 +27,7 @@ from teastar_ompl.planners import (
     make_setup,
     set_query,
 )
-from teastar_ompl.planners.grid_planner import MAX_RUN_RECORDS
+from teastar_ompl.planners.planner_settings import MAX_RUN_RECORDS
 from teastar_ompl.planning import plan
 
 ou.setLogLevel(ou.LOG_NONE)

@@ -38,6 +38,14 @@ import ompl.util as ou
 
 from teastar_ompl.errors import SettingError
 from teastar_ompl.maps.grid_map import GridMap
+from teastar_ompl.planners.planner_settings import (
+    MAX_RUN_RECORDS,
+    PLANNER_SETTINGS,
+    PUBLIC_ATTRIBUTES,
+    RESOLUTION,
+    SLICE_EXPANSIONS,
+    SettingAttribute,
+)
 from teastar_ompl.planners.space import (
     Plane,
     default_resolution,
@@ -61,53 +69,6 @@ _GOAL_ATTEMPTS = 100
 # States `setup` allocates for the paths (a solve adds more for a longer path): allocating one
 # costs about a microsecond, and the paper's and most Moving AI paths have fewer points.
 _POOLED_STATES = 128
-
-SLICE_EXPANSIONS = Setting(
-    "slice_expansions",
-    20000,
-    "expansions between two checks of the termination condition",
-    int,
-    low=1,
-    high=2**62,  # the kernels count expansions in int64
-)
-RESOLUTION = Setting(
-    "resolution",
-    0.0,
-    "cell size for a space make_setup did not build; 0 = the space's validity checking "
-    "resolution (1 % of its diagonal by default); ignored on a make_setup map",
-    float,
-    low=0.0,
-)
-#: The settings of the planner itself, beside its kernel's.
-PLANNER_SETTINGS = (SLICE_EXPANSIONS, RESOLUTION)
-#: Run records a planner keeps: as many as the runs `teastar bench` allows a planner.
-MAX_RUN_RECORDS = 100_000  # bench.run_settings.MAX_RUNS (a layer above this one)
-# The planner's public attributes that are not settings.
-_PUBLIC = frozenset({"last_run", "run_records"})
-
-
-class _SettingAttribute:
-    """A planner setting as an attribute: checked when set (a one-line SettingError), and the
-    planner prepared again for the new value."""
-
-    def __init__(self, setting: Setting) -> None:
-        self.setting = setting
-        self.slot = f"_setting_{setting.name}"
-
-    def __get__(self, planner: Any, owner: type | None = None) -> Any:
-        if planner is None:
-            return self
-        return planner.__dict__[self.slot]
-
-    def __set__(self, planner: Any, value: Any) -> None:
-        name = self.setting.name
-        self.store(planner, parse_settings((self.setting,), {name: value}, planner.NAME)[name])
-
-    def store(self, planner: Any, checked: Any) -> None:
-        """Keep an already checked value."""
-        planner.__dict__[self.slot] = checked
-        planner.__dict__["_prepared"] = None
-
 
 @dataclass(frozen=True)
 class Prepared:
@@ -173,7 +134,7 @@ class GridPlanner(ob.Planner):
         super().__init_subclass__(**kwargs)
         cls.SETTINGS = (*KERNEL_SETTINGS[cls.KERNEL], *PLANNER_SETTINGS)
         for setting in cls.SETTINGS:
-            setattr(cls, setting.name, _SettingAttribute(setting))
+            setattr(cls, setting.name, SettingAttribute(setting))
 
     def __init__(self, si: ob.SpaceInformation, **settings: Any) -> None:
         super().__init__(si, self.NAME)
@@ -197,7 +158,7 @@ class GridPlanner(ob.Planner):
         # A misspelt setting (planner.wieght = 2) would otherwise be a new attribute, silently.
         # The planner's own attributes go straight into its __dict__: a solve sets some, and
         # the generic path through the binding costs microseconds each.
-        if name[0] == "_" or name in _PUBLIC:
+        if name[0] == "_" or name in PUBLIC_ATTRIBUTES:
             self.__dict__[name] = value
         elif hasattr(type(self), name):
             super().__setattr__(name, value)  # a setting's descriptor checks the value

@@ -1,0 +1,64 @@
+"""The settings of a grid planner itself (beside its kernel's), and settings as checked
+planner attributes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from teastar_ompl.values import Setting, parse_settings
+
+SLICE_EXPANSIONS = Setting(
+    "slice_expansions",
+    20000,
+    "expansions between two checks of the termination condition",
+    int,
+    low=1,
+    high=2**62,  # the kernels count expansions in int64
+)
+RESOLUTION = Setting(
+    "resolution",
+    0.0,
+    "cell size for a space make_setup did not build; 0 = the space's validity checking "
+    "resolution (1 % of its diagonal by default); ignored on a make_setup map",
+    float,
+    low=0.0,
+)
+#: The settings of the planner itself, beside its kernel's.
+PLANNER_SETTINGS = (SLICE_EXPANSIONS, RESOLUTION)
+#: Run records a planner keeps: as many as the runs `teastar bench` allows a planner.
+MAX_RUN_RECORDS = 100_000  # bench.run_settings.MAX_RUNS (a layer above this one)
+#: A planner's public attributes that are not settings.
+PUBLIC_ATTRIBUTES = frozenset({"last_run", "run_records"})
+
+
+class SettingAttribute:
+    """A planner setting as an attribute: checked when set (a one-line SettingError), and the
+    planner prepared again for the new value."""
+
+    def __init__(self, setting: Setting) -> None:
+        self.setting = setting
+        self.slot = f"_setting_{setting.name}"
+
+    def __get__(self, planner: Any, owner: type | None = None) -> Any:
+        if planner is None:
+            return self
+        return planner.__dict__[self.slot]
+
+    def __set__(self, planner: Any, value: Any) -> None:
+        name = self.setting.name
+        self.store(planner, parse_settings((self.setting,), {name: value}, planner.NAME)[name])
+
+    def store(self, planner: Any, checked: Any) -> None:
+        """Keep an already checked value."""
+        planner.__dict__[self.slot] = checked
+        planner.__dict__["_prepared"] = None
+
+
+__all__ = [
+    "MAX_RUN_RECORDS",
+    "PLANNER_SETTINGS",
+    "PUBLIC_ATTRIBUTES",
+    "RESOLUTION",
+    "SLICE_EXPANSIONS",
+    "SettingAttribute",
+]
