@@ -409,6 +409,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             f"{planner_set.source}: no planner labelled {baseline!r} for --baseline; "
             f"labels are {', '.join(planner_set.labels)}"
         )
+    _check_cost(args, problem, planner_set)
     out = args.out or Path("results") / "bench" / problem.name
     outcome = run_bench(
         problem,
@@ -429,6 +430,50 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         return EXIT_PARTIAL
     _report(args, problem, planner_set, outcome, baseline)
     return EXIT_PARTIAL if outcome.failed else EXIT_OK
+
+
+#: Runs that may take longer than this (seconds, at most) are announced before they start...
+ANNOUNCE_COST = 600.0
+#: ... and those that may take longer than this need ``--yes``.
+CONFIRM_COST = 3600.0
+
+
+def _check_cost(args: argparse.Namespace, problem: Any, planner_set: Any) -> None:
+    """Say what a long run may cost before it starts: every run of every OMPL planner on
+    every case to its time limit, shared by the workers (an upper bound: such a run ends at
+    its first solution or its limit; our grid planners end with their search, in
+    milliseconds). One line on stderr past `ANNOUNCE_COST`; past `CONFIRM_COST`,
+    TeastarError unless ``--yes``."""
+    from teastar_ompl.planners.registry import OMPL_PLANNERS
+
+    runs = args.runs or problem.runs
+    limit = args.time_limit or problem.time_limit
+    cases = len(problem.cases)
+    planners = sum(spec.type in OMPL_PLANNERS for spec in planner_set.planners)
+    workers = 1 if args.scheduler else args.workers or 1
+    cost = cases * planners * runs * limit / workers
+    if cost <= ANNOUNCE_COST:
+        return
+    shared = f" / {workers} workers" if workers > 1 else ""
+    what = (
+        f"up to {_duration(cost)} ({cases:,} {_plural(cases, 'case')} x {planners} OMPL "
+        f"{_plural(planners, 'planner')} x {runs:,} {_plural(runs, 'run')} x {limit:g} s"
+        f"{shared})"
+    )
+    if cost > CONFIRM_COST and not args.yes:
+        raise TeastarError(f"this benchmark may take {what}; add --yes to start it")
+    print(f"teastar bench: this benchmark may take {what}", file=sys.stderr, flush=True)
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("days", 86400.0), ("h", 3600.0)):
+        if seconds >= size:
+            return f"{seconds / size:.1f} {unit}"
+    return f"{seconds / 60:.0f} min"
+
+
+def _plural(count: int, noun: str) -> str:
+    return noun if count == 1 else noun + "s"
 
 
 def _report(
@@ -573,6 +618,11 @@ def build_parser() -> argparse.ArgumentParser:
         "first grid planner)",
     )
     p.add_argument("--no-plots", action="store_true", help="skip plots/ (summary only)")
+    p.add_argument(
+        "--yes",
+        action="store_true",
+        help="start even when every run to its time limit would take more than an hour",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
     p.add_argument("--verbose", action="store_true", help="show OMPL's log messages")
     p.set_defaults(run=_cmd_bench)

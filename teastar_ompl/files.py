@@ -187,12 +187,16 @@ def read_input(
 
 
 def read_toml(
-    path: Path, error: type[TeastarError], keys: set[str] | None = None
+    path: Path,
+    error: type[TeastarError],
+    keys: set[str] | None = None,
+    limit: int | None = None,
 ) -> dict[str, Any]:
     """A TOML file as a dict; ``error`` naming the file for a missing, unreadable or malformed
-    one, or for top-level keys outside ``keys`` (when given)."""
+    one, one of more than ``limit`` bytes (when given), or for top-level keys outside ``keys``
+    (when given)."""
     try:
-        doc = tomllib.loads(read_input(path, error))
+        doc = tomllib.loads(read_input(path, error, limit=limit))
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{path}: malformed TOML: {exc}") from None
     unknown = sorted(set(doc) - keys) if keys is not None else []

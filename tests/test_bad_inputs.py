@@ -33,6 +33,7 @@ ARENA2 = DATA / "arena2.map"
 SCEN = DATA / "arena2.map.scen"
 TURTLEBOT = ROS_MAPS / "turtlebot3_world.yaml"
 GOOD_PLANNERS = '[planners.TEAstar]\ntype = "TEAstar"\n'
+RRT_CONNECT = '[planners.R]\ntype = "RRTConnect"\n'
 GOOD_PROBLEM = (
     'map = "m.png"\n[cases.a]\nstart = [1.5, 1.5]\ngoal = [6.5, 6.5]\n'  # on an 8 x 8 image
 )
@@ -441,6 +442,19 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     "problem start nan": (
         lambda f: bench(f, GOOD_PROBLEM.replace("[1.5, 1.5]", "[nan, 1]")),
         "start",
+    ),
+    "problem past an hour without --yes": (
+        lambda f: bench(f, "runs = 4000\ntime_limit = 1\n" + GOOD_PROBLEM, RRT_CONNECT),
+        "teastar bench: error: this benchmark may take up to 1.1 h (1 case x 1 OMPL planner x "
+        "4,000 runs x 1 s); add --yes to start it",
+    ),
+    "problem past an hour shared by workers": (
+        lambda f: bench(f, GOOD_PROBLEM, RRT_CONNECT, "--runs", "100000", "--workers", "4"),
+        "up to 1.4 days (1 case x 1 OMPL planner x 100,000 runs x 5 s / 4 workers); add --yes",
+    ),
+    "problem larger than 16 MB": (
+        lambda f: bench(f, GOOD_PROBLEM + "#" * 16_000_000 + "\n"),
+        "p.toml: larger than 16,000,000 bytes, more than a file of its kind holds",
     ),
     "problem runs 0": (lambda f: bench(f, "runs = 0\n" + GOOD_PROBLEM), "runs"),
     "problem runs a billion": (lambda f: bench(f, "runs = 1000000000\n" + GOOD_PROBLEM), "runs"),

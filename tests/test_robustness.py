@@ -742,3 +742,50 @@ def test_a_point_of_10_megabytes_is_refused_at_once(capsys) -> None:
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and len(err) < 300 and "at most 200" in err
     assert time.perf_counter() - start < 3
+
+
+def test_a_problem_of_too_many_cases_is_refused(tmp_path: Path, monkeypatch) -> None:
+    from teastar_ompl.bench import problems
+
+    monkeypatch.setattr(problems, "MAX_CASES", 3)
+    problem, _ = write_inputs(tmp_path, cases=4)
+    with pytest.raises(problems.BenchFileError) as info:
+        load_problem(problem)
+    assert str(info.value) == f"{problem}: 4 cases, more than the 3 a problem may have"
+    scen = tmp_path / "arena2.map.scen"
+    scen.write_text((DATA / "arena2.map.scen").read_text())
+    (tmp_path / "arena2.map").symlink_to(DATA / "arena2.map")
+    with pytest.raises(problems.BenchFileError, match="more than the 3 a problem may have"):
+        load_problem(scen)
+    assert len(load_problem(scen, sample=3).cases) == 3
+
+
+def test_a_long_benchmark_says_what_it_may_cost(tmp_path: Path, capsys) -> None:
+    """Quiet under 10 minutes of runs to their limits; one line past it; --yes past an hour.
+    Our grid planners end with their search and count for nothing; RRTConnect ends at its
+    first solution, so these runs are short."""
+    import cv2
+    import numpy as np
+
+    cv2.imwrite(str(tmp_path / "m.png"), np.full((8, 8), 255, np.uint8))
+    problem = tmp_path / "p.toml"
+    problem.write_text('map = "m.png"\nruns = 1\n[cases.a]\nstart = [1.5, 1.5]\ngoal = [6, 6]\n')
+    planners = tmp_path / "s.toml"
+    planners.write_text(PLANNERS)
+    argv = ["bench", str(problem), "--planners", str(planners), "--quiet", "--no-plots"]
+    assert main([*argv, "--out", str(tmp_path / "a"), "--time", "600"]) == 0
+    assert "may take" not in capsys.readouterr().err
+    assert main([*argv, "--out", str(tmp_path / "b"), "--time", "700"]) == 0
+    err = capsys.readouterr().err
+    assert err == (
+        "teastar bench: this benchmark may take up to 12 min (1 case x 1 OMPL planner x 1 run "
+        "x 700 s)\n"
+    )
+    assert main([*argv, "--out", str(tmp_path / "c"), "--time", "3601"]) == 2
+    assert capsys.readouterr().err == (
+        "teastar bench: error: this benchmark may take up to 1.0 h (1 case x 1 OMPL planner x "
+        "1 run x 3601 s); add --yes to start it\n"
+    )
+    assert not (tmp_path / "c").exists()
+    assert main([*argv, "--out", str(tmp_path / "c"), "--time", "3601", "--yes"]) == 0
+    assert "may take up to 1.0 h" in capsys.readouterr().err

@@ -26,7 +26,14 @@ from pathlib import Path
 from typing import Any
 
 from teastar_ompl import bundled
-from teastar_ompl.bench.run_settings import RUNS, SAMPLE, TIME_LIMIT, checked
+from teastar_ompl.bench.run_settings import (
+    MAX_CASES,
+    MAX_PROBLEM_BYTES,
+    RUNS,
+    SAMPLE,
+    TIME_LIMIT,
+    checked,
+)
 from teastar_ompl.errors import BenchFileError, QueryError
 from teastar_ompl.files import read_toml
 from teastar_ompl.maps.grid_map import GridMap
@@ -105,7 +112,7 @@ class Problem:
 
 
 def _toml_problem(path: Path) -> Problem:
-    doc = read_toml(path, BenchFileError, _TOP_KEYS)
+    doc = read_toml(path, BenchFileError, _TOP_KEYS, limit=MAX_PROBLEM_BYTES)
     if not isinstance(doc.get("map"), str):
         raise BenchFileError(f"{path}: missing 'map' (the map file, relative to this file)")
     map_path = (path.parent / doc["map"]).resolve()
@@ -121,6 +128,7 @@ def _toml_problem(path: Path) -> Problem:
     cases_doc = doc.get("cases")
     if not isinstance(cases_doc, dict) or not cases_doc:
         raise BenchFileError(f"{path}: no cases (add [cases.NAME] tables with start and goal)")
+    _check_count(path, len(cases_doc))
     cases = []
     for name, spec in cases_doc.items():
         # a case's name names its log and paths files: a label, never a path or a dotfile
@@ -175,6 +183,7 @@ def _scen_problem(path: Path, sample: int | None) -> Problem:
     map_path = find_scenario_map(path, scenarios)
     grid_map = GridMap.load(map_path)
     check_scenarios(scenarios, grid_map, path)
+    _check_count(path, len(scenarios), " (--sample K takes K of them)")
     cases = []
     for i, s in enumerate(scenarios):
         start, goal = grid_map.cell_centers([s.start, s.goal])
@@ -187,6 +196,13 @@ def _scen_problem(path: Path, sample: int | None) -> Problem:
             )
         )
     return Problem(_file_label(path), path, map_path, {}, tuple(cases))
+
+
+def _check_count(path: Path, count: int, hint: str = "") -> None:
+    if count > MAX_CASES:
+        raise BenchFileError(
+            f"{path}: {count:,} cases, more than the {MAX_CASES:,} a problem may have{hint}"
+        )
 
 
 def _file_label(path: Path) -> str:

@@ -17,6 +17,11 @@ from teastar_ompl.values import Setting
 MAX_TIME_LIMIT = 86400.0
 #: The most runs per planner and case: the results of every run are kept in memory.
 MAX_RUNS = 100_000
+#: The most cases a problem may have (each is an experiment with a log of its own).
+MAX_CASES = 100_000
+#: The largest problem file read: room for `MAX_CASES` cases of 160 bytes each; TOML is read
+#: at about a megabyte a second, so a larger file would keep the command silent for minutes.
+MAX_PROBLEM_BYTES = 16_000_000
 DEFAULT_MEMORY_MB = 4096.0
 
 RUNS = Setting("runs", 10, "runs per planner and case", int, low=1, high=MAX_RUNS)
@@ -69,6 +74,8 @@ class BenchSettings:
 
 __all__ = [
     "BENCH_OPTIONS",
+    "MAX_CASES",
+    "MAX_PROBLEM_BYTES",
     "MAX_RUNS",
     "MAX_TIME_LIMIT",
     "RUNS",
