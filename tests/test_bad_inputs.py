@@ -646,6 +646,12 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
         "Nobody",
     ),
     "space unknown": (lambda f: bench(f, GOOD_PROBLEM, GOOD_PLANNERS, "--space", "se3"), "--space"),
+    # -- teastar reproduce
+    "reproduce a .scen": (
+        lambda f: ["reproduce", "--problem", str(SCEN), "--out", str(f / "o"), "--runs", "1"],
+        f"teastar reproduce: error: {SCEN}: teastar reproduce takes a problem file (.toml) of "
+        "cases with the paper's numbers; teastar scen or teastar bench runs a .scen",
+    ),
     # -- output folders
     "damaged run.json": (
         lambda f: (

@@ -19,6 +19,7 @@ from typing import Any
 
 from teastar_ompl.bench.problems import Problem, load_problem
 from teastar_ompl.bench.tables import markdown_table
+from teastar_ompl.errors import BenchFileError
 from teastar_ompl.files import write_text_atomically
 from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.planning import MapPlan, plan
@@ -249,9 +250,20 @@ def draw_figures(
 
 def reproduce(problem_path: str | Path, out: str | Path, runs: int = 200) -> tuple[str, Path]:
     """Measure, write ``table2.csv``, ``table2.md`` and ``figures/`` under ``out``; returns
-    the Markdown table and the output folder."""
+    the Markdown table and the output folder.
+
+    Raises:
+        BenchFileError: for a Moving AI ``.scen``: the table compares a problem file's cases
+            with the paper's numbers (its ``paper_*`` keys), and a figure is drawn for each
+            case; ``teastar scen`` and ``teastar bench`` are for scenario files.
+    """
     if runs < 1:
         raise ValueError(f"runs must be at least 1, got {runs}")
+    if Path(problem_path).suffix.lower() == ".scen":
+        raise BenchFileError(
+            f"{problem_path}: teastar reproduce takes a problem file (.toml) of cases with the "
+            f"paper's numbers; teastar scen or teastar bench runs a .scen"
+        )
     problem = load_problem(problem_path)
     grid_map = problem.load_map()
     results = measure(problem, grid_map, runs)
