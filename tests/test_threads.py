@@ -108,7 +108,7 @@ def test_solve_many_batches_in_threads_at_once(random_map) -> None:
     assert all(a == serial for a in answers)
 
 
-OMPL_PLANNERS = ("GridAstar", "GridJPS", "TEAstar")
+OMPL_PLANNERS = ("GridAstar", "GridJPS", "GridThetaStar", "TEAstar")
 
 
 def _ompl_lengths(grid_map: GridMap, name: str, queries, settings=None) -> list[float]:
@@ -143,6 +143,47 @@ def test_ompl_planners_in_threads_equal_serial(random_map, name, settings) -> No
     )
     for k, got in enumerate(answers):
         assert (got[-k:] + got[:-k] if k else got) == serial
+
+
+@pytest.mark.parametrize("names", [("TEAstar", "GridAstar"), ("GridJPS", "GridThetaStar")])
+def test_planners_sharing_one_problem_solve_in_threads(random_map, names) -> None:
+    """What og.ParallelPlan does (the 2.0.1 wheel does not bind it): planners on one
+    SpaceInformation and one ProblemDefinition, each solving in a thread of its own, every
+    solution added to the shared definition. Both solutions are there, and the best is the
+    shorter serial answer."""
+    import ompl.base as ob
+
+    from teastar_ompl import make_setup, set_query
+    from teastar_ompl.planners.registry import make_planner
+
+    grid_map, queries = random_map
+    queries = queries[:60]
+    serial = {name: _ompl_lengths(grid_map, name, queries) for name in names}
+    ss = make_setup(grid_map)
+    si, pdef = ss.getSpaceInformation(), ss.getProblemDefinition()
+    planners = [make_planner(name, si) for name in names]
+    for planner in planners:
+        planner.setProblemDefinition(pdef)
+        planner.setup()
+
+    def solve(planner) -> bool:
+        return bool(planner.solve(ob.timedPlannerTerminationCondition(5.0)))
+
+    faulthandler.dump_traceback_later(120, exit=True)
+    try:
+        with ThreadPoolExecutor(len(planners)) as pool:
+            for i, (a, b) in enumerate(queries):
+                set_query(ss, a, b)
+                pdef.clearSolutionPaths()
+                for planner in planners:
+                    planner.clear()
+                assert all(pool.map(solve, planners))
+                assert pdef.getSolutionCount() == len(planners)
+                best = pdef.getSolutionPath()
+                assert best.check()
+                assert round(best.length(), 9) == min(serial[name][i] for name in names)
+    finally:
+        faulthandler.cancel_dump_traceback_later()
 
 
 @pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
