@@ -144,3 +144,15 @@ def make_planner(name: str, si: ob.SpaceInformation, **settings: Any) -> ob.Plan
         choices = ", ".join(PLANNER_FACTORIES)
         raise SettingError(f"unknown planner {name!r}{hint}; choose from {choices}")
     return factory(si, **settings)
+
+
+__all__ = [
+    "EXCLUDED",
+    "MAX_OMPL_INTEGER",
+    "OMPL_COUNTS",
+    "OMPL_PLANNERS",
+    "OMPL_SETTINGS",
+    "PLANNER_FACTORIES",
+    "PlannerFactory",
+    "make_planner",
+]
