@@ -9,6 +9,7 @@ A sibling module, not a package (benchmarks/ is none): each script puts its own 
 from __future__ import annotations
 
 import datetime
+import gc
 import os
 import platform
 import shlex
@@ -17,8 +18,9 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -27,6 +29,8 @@ README = ROOT / "benchmarks" / "README.md"
 
 
 clock = time.perf_counter
+# Moving AI prints lengths with as few as 6 significant digits (see the data's README).
+REL_TOL = 1e-5
 
 
 # -- statistics and formatting -------------------------------------------------------------------
@@ -62,6 +66,90 @@ def span(xs: Sequence[float]) -> str:
     if not xs:
         return "n/a"
     return f"{us(med(xs))} ({us(min(xs))}-{us(max(xs))})"
+
+
+# -- interleaved passes ---------------------------------------------------------------------------
+@dataclass
+class Timed:
+    """One method's passes over a list of items (scenarios, queries).
+
+    Attributes:
+        cpu: per item, the median over passes of the call's thread CPU time (s).
+        wall: per item, the median over passes of the call's wall time (s).
+        runs: what the method returned, per pass and item.
+    """
+
+    cpu: list[float]
+    wall: list[float]
+    runs: list[list[Any]]
+
+    @property
+    def results(self) -> list[Any]:
+        """What the method returned in the first pass."""
+        return self.runs[0]
+
+    def total(self, which: Sequence[int] | None = None) -> float:
+        """Summed CPU time over all items, or over the indices in ``which``."""
+        return sum(self.cpu) if which is None else sum(self.cpu[i] for i in which)
+
+    @property
+    def cpu_share(self) -> float:
+        """CPU time over wall time: 1 when this process had a core to itself."""
+        return sum(self.cpu) / sum(self.wall)
+
+
+def timed_passes(
+    methods: dict[str, Callable[[Any], Any]], items: Sequence[Any], repeats: int
+) -> dict[str, Timed]:
+    """Call each method on every item, in ``repeats`` whole passes.
+
+    The methods take turns on each item, so the load other processes put on the machine
+    (which changes from minute to minute) falls on all of them alike and their ratios hold;
+    whole passes, repeated, let a burst of load spoil one pass rather than one item in
+    every pass.
+    """
+    walls: dict[str, list[list[float]]] = {m: [] for m in methods}
+    cpus: dict[str, list[list[float]]] = {m: [] for m in methods}
+    runs: dict[str, list[list[Any]]] = {m: [] for m in methods}
+    for _ in range(repeats):
+        gc.collect()
+        for m in methods:
+            walls[m].append([])
+            cpus[m].append([])
+            runs[m].append([])
+        for s in items:
+            for m, run in methods.items():
+                # Thread CPU time is the primary measure: every method is single-threaded,
+                # and it leaves out the time other processes held this core.
+                c0, w0 = time.thread_time(), time.perf_counter()
+                out = run(s)
+                walls[m][-1].append(time.perf_counter() - w0)
+                cpus[m][-1].append(time.thread_time() - c0)
+                runs[m][-1].append(out)
+    return {
+        m: Timed(per_scenario_median(cpus[m]), per_scenario_median(walls[m]), runs[m])
+        for m in methods
+    }
+
+
+def per_scenario_median(passes: Sequence[Sequence[float]]) -> list[float]:
+    """The median over passes of each item's value."""
+    return [statistics.median(col) for col in zip(*passes, strict=True)]
+
+
+def count_optimal(lengths: Sequence[float], optimal: Sequence[float]) -> int:
+    """How many ``lengths`` are the ``optimal`` lengths beside them, to the Moving AI files'
+    precision (`REL_TOL`)."""
+    return int(np.isclose(lengths, optimal, rtol=REL_TOL, atol=1e-9).sum())
+
+
+def pick_maps(parser: Any, maps: Sequence[str], asked: Sequence[str] | None) -> list[str]:
+    """The ``maps`` whose names contain one of ``asked`` (any case; all for None); a usage
+    error of ``parser`` (an argparse parser) when none does."""
+    names = [m for m in maps if asked is None or any(p.lower() in m.lower() for p in asked)]
+    if not names:
+        parser.error(f"no map matches {asked}; maps: {', '.join(maps)}")
+    return names
 
 
 def load() -> float:

@@ -193,3 +193,12 @@ def pyastar2d_length(path: np.ndarray | None) -> float:
     steps = np.abs(np.diff(np.asarray(path, dtype=np.int64), axis=0))
     diagonal = np.count_nonzero((steps[:, 0] == 1) & (steps[:, 1] == 1))
     return float(len(steps) - diagonal + SQRT2 * diagonal)
+
+
+def cuts_corner(occupied: np.ndarray, path: np.ndarray) -> bool:
+    """Whether a (row, col) path takes a diagonal step past a blocked orthogonal cell."""
+    p = np.asarray(path, dtype=np.int64)
+    a, b = p[:-1], p[1:]
+    diag = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
+    a, b = a[diag], b[diag]
+    return bool(np.any(occupied[a[:, 0], b[:, 1]] | occupied[b[:, 0], a[:, 1]]))

@@ -1,22 +1,7 @@
 """Benchmark of the pixel motion validator against OMPL's sampling DiscreteMotionValidator.
 
-Not part of CI (a full run takes a few minutes). Both validators sit on the same pixel state
-validity checker (`PixelValidityChecker`); OMPL's validator runs at its default resolution
-(states 1 % of the map's diagonal apart) and at half a cell. On 512 x 512 Moving AI maps it
-measures:
-
-* motion checks per second, through ``si.checkMotion`` on the same random motions (start on a
-  free cell, length uniform up to RRTConnect's default range of 20 % of the diagonal), and
-  how many answers are wrong against an exact reference (shapely: does the segment touch a
-  blocked cell?);
-* RRTConnect, RRTstar and PRM time to first exact solution on scenarios of the maps, with
-  each validator, and how many of those solutions cross a blocked cell.
-
-Motion check times are thread CPU time of a Python loop over ``si.checkMotion`` (the loop's
-own cost, measured with ``si.distance`` in its place, is shown and taken off in the "net"
-columns); medians over ``--repeats`` passes. Planner times are OMPL's plan computation time
-(PRM grows its roadmap in a second thread, so CPU time of one thread would not do), medians
-over every run, unsolved runs counted at the time limit. Usage (from the repository root)::
+Not part of CI (a full run takes a few minutes). benchmarks/README.md (``## Motion
+validation``) says what is measured and how. Usage (from the repository root)::
 
     PYTHONPATH=. python benchmarks/bench_motion_validator.py [--maps maze512-1-0 ...]
         [--motions 10000] [--repeats 5] [--queries 8] [--runs 3] [--time-limit 5]
@@ -29,12 +14,9 @@ over every run, unsolved runs counted at the time limit. Usage (from the reposit
 from __future__ import annotations
 
 import argparse
-import datetime
 import gc
 import itertools
 import math
-import os
-import shlex
 import statistics
 import sys
 import time
@@ -46,10 +28,10 @@ import numpy as np
 import ompl
 import ompl.base as ob
 import ompl.util as ou
-import shapely
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _common  # a sibling module: benchmarks/ is no package
+import _common  # sibling modules: benchmarks/ is no package
+from _motions import MOTION_KINDS, exact_validity, random_motions
 
 from teastar_ompl.maps import GridMap
 from teastar_ompl.maps.scenarios import read_scenarios, sample_scenarios
@@ -92,95 +74,6 @@ def map_path(name: str, data: Path) -> Path:
         if (folder / f"{name}.map").is_file():
             return folder / f"{name}.map"
     raise SystemExit(f"map {name}.map not found in {data} or {FALLBACK_DATA}")
-
-
-# -- motions ---------------------------------------------------------------------------------
-def _free(grid_map: GridMap, points: np.ndarray) -> np.ndarray:
-    x0, y0, _, _ = grid_map.extent
-    cols = ((points[:, 0] - x0) / grid_map.resolution).astype(int)
-    rows = grid_map.height - 1 - ((points[:, 1] - y0) / grid_map.resolution).astype(int)
-    return ~grid_map.occupied[rows, cols]
-
-
-#: Motion sets: which motions a planner asks about.
-MOTION_KINDS = {
-    "valid": "valid motions (the validator must walk the whole segment)",
-    "free ends": "both ends on free cells (what PRM and path simplification ask)",
-    "any end": "the end anywhere (what RRT-style extensions toward uniform samples ask)",
-}
-
-
-def random_motions(grid_map: GridMap, n: int, rng: np.random.Generator, kind: str) -> np.ndarray:
-    """(n, 4) world x0, y0, x1, y1 of one of the `MOTION_KINDS`: the start on a free cell,
-    the end in bounds (on a free cell for "free ends"; the whole segment clear for "valid"),
-    the length uniform in [0, 20 % of the diagonal] (RRTConnect's default range)."""
-    x0, y0, x1, y1 = grid_map.extent
-    reach = 0.2 * math.hypot(x1 - x0, y1 - y0)
-    out = np.empty((0, 4))
-    while len(out) < n:
-        m = 4 * n
-        start = rng.uniform((x0, y0), (x1, y1), size=(m, 2))
-        angle = rng.uniform(0, 2 * math.pi, m)
-        length = rng.uniform(0, reach, m)
-        end = start + length[:, None] * np.stack([np.cos(angle), np.sin(angle)], axis=1)
-        keep = (end[:, 0] > x0) & (end[:, 0] < x1) & (end[:, 1] > y0) & (end[:, 1] < y1)
-        keep &= _free(grid_map, start)
-        if kind != "any end":
-            keep[keep] &= _free(grid_map, end[keep])
-        batch = np.concatenate([start, end], axis=1)[keep]
-        if kind == "valid":
-            batch = _shorten_to_clear(grid_map, batch, rng)
-            batch = batch[exact_validity(grid_map, batch)]
-        out = np.concatenate([out, batch])
-    return out[:n]
-
-
-def _shorten_to_clear(
-    grid_map: GridMap, motions: np.ndarray, rng: np.random.Generator
-) -> np.ndarray:
-    """Each motion cut to a length uniform in [0, its distance to the first blocked cell],
-    so valid motions come in all lengths (drawn whole, they would nearly all be short)."""
-    tree = _blocked_tree(grid_map)
-    starts = shapely.points(motions[:, :2])
-    lines = shapely.linestrings(motions.reshape(-1, 2, 2))
-    line_idx, box_idx = tree.query(lines, predicate="intersects")
-    entry = shapely.distance(
-        starts[line_idx], shapely.intersection(lines[line_idx], tree.geometries[box_idx])
-    )
-    length = np.hypot(*(motions[:, 2:] - motions[:, :2]).T)
-    first = length.copy()
-    np.minimum.at(first, line_idx, entry)
-    scale = rng.uniform(0, 1, len(motions)) * np.divide(
-        first, length, out=np.zeros_like(first), where=length > 0
-    )
-    cut = motions.copy()
-    cut[:, 2:] = motions[:, :2] + scale[:, None] * (motions[:, 2:] - motions[:, :2])
-    return cut
-
-
-def exact_validity(grid_map: GridMap, motions: np.ndarray) -> np.ndarray:
-    """Whether each segment touches no blocked cell (closed squares), by shapely."""
-    tree = _blocked_tree(grid_map)
-    lines = shapely.linestrings(motions.reshape(-1, 2, 2))
-    hit = tree.query(lines, predicate="intersects")[0]
-    valid = np.ones(len(motions), dtype=bool)
-    valid[hit] = False
-    return valid
-
-
-def _blocked_tree(grid_map: GridMap) -> shapely.STRtree:
-    cached = _TREES.get(id(grid_map))
-    if cached is None:
-        rows, cols = np.nonzero(grid_map.occupied)
-        res, (ox, oy), h = grid_map.resolution, grid_map.origin, grid_map.height
-        boxes = shapely.box(
-            ox + res * cols, oy + res * (h - rows - 1), ox + res * (cols + 1), oy + res * (h - rows)
-        )
-        cached = _TREES[id(grid_map)] = shapely.STRtree(boxes)
-    return cached
-
-
-_TREES: dict[int, shapely.STRtree] = {}
 
 
 @dataclass
@@ -299,39 +192,31 @@ def fmt_rate(x: float) -> str:
 
 
 def motion_table(
-    name: str,
-    grid_map: GridMap,
-    kind: str,
-    n: int,
-    results: list[MotionResult],
-    truth: np.ndarray,
+    name: str, grid_map: GridMap, kind: str, n: int, results: list[MotionResult], truth: np.ndarray
 ) -> list[str]:
     ours = results[0]
-    lines = [
+    head = (
+        "validator | us / check | checks / s | net of loop: us / check | net checks / s "
+        "| its time / ours (net) | wrongly valid | wrongly invalid"
+    )
+    rows = []
+    for r in results:
+        net = r.seconds - r.loop_seconds
+        ratio = "-" if r is ours else f"{net / (ours.seconds - ours.loop_seconds):.1f}x"
+        rows.append(
+            f"{r.label} | {r.seconds / n * 1e6:.2f} | {fmt_rate(r.per_second(n))} | "
+            f"{net / n * 1e6:.2f} | {fmt_rate(r.per_second(n, net=True))} | {ratio} | "
+            f"{int((r.answers & ~truth).sum())} | {int((~r.answers & truth).sum())}".split(" | ")
+        )
+    return [
         f"**{name}** ({grid_map.width}x{grid_map.height}, {int(grid_map.occupied.sum()):,} "
         f"blocked cells), {MOTION_KINDS[kind]}: {n:,} motions, {int(truth.sum()):,} "
         "valid by the exact reference.",
         "",
-        "| validator | us / check | checks / s | net of loop: us / check | net checks / s "
-        "| its time / ours (net) | wrongly valid | wrongly invalid |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
-    ]
-    for r in results:
-        us = r.seconds / n * 1e6
-        net = (r.seconds - r.loop_seconds) / n * 1e6
-        ratio = (r.seconds - r.loop_seconds) / (ours.seconds - ours.loop_seconds)
-        wrong_valid = int((r.answers & ~truth).sum())
-        wrong_invalid = int((~r.answers & truth).sum())
-        lines.append(
-            f"| {r.label} | {us:.2f} | {fmt_rate(r.per_second(n))} | {net:.2f} | "
-            f"{fmt_rate(r.per_second(n, net=True))} | "
-            f"{'-' if r is ours else f'{ratio:.1f}x'} | {wrong_valid} | {wrong_invalid} |"
-        )
-    lines.append(
+        _common.table(head.split(" | "), rows),
         f"\nLoop cost (the same loop around `si.distance`): "
-        f"{ours.loop_seconds / n * 1e6:.2f} us a motion."
-    )
-    return lines
+        f"{ours.loop_seconds / n * 1e6:.2f} us a motion.",
+    ]
 
 
 def planner_table(
@@ -341,15 +226,8 @@ def planner_table(
     total: int,
     planners: Sequence[str],
 ) -> list[str]:
-    lines = [
-        f"**{name}**: time to first exact solution (s), median over {total} runs per cell "
-        f"(unsolved runs count as the {limit:g} s limit); solved runs; solutions crossing a "
-        "blocked cell.",
-        "",
-        "| planner | validator | median time (s) | its time / ours | solved | crossing "
-        "| median length |",
-        "|---|---|---:|---:|---:|---:|---:|",
-    ]
+    head = "planner | validator | median time (s) | its time / ours | solved | crossing"
+    rows = []
     for planner in planners:
         ours = statistics.median(results[(planner, VALIDATORS[0].label)].times)
         for v in VALIDATORS:
@@ -357,17 +235,30 @@ def planner_table(
             med = statistics.median(r.times)
             length = f"{statistics.median(r.lengths):.1f}" if r.lengths else "-"
             ratio = "-" if v is VALIDATORS[0] else f"{med / ours:.2g}x"
-            lines.append(
-                f"| {planner} | {v.label} | {med:.3f} | {ratio} | {r.solved}/{total} | "
-                f"{r.crossing} | {length} |"
+            rows.append(
+                [
+                    planner,
+                    v.label,
+                    f"{med:.3f}",
+                    ratio,
+                    f"{r.solved}/{total}",
+                    str(r.crossing),
+                    length,
+                ]
             )
-    return lines
+    return [
+        f"**{name}**: time to first exact solution (s), median over {total} runs per cell "
+        f"(unsolved runs count as the {limit:g} s limit); solved runs; solutions crossing a "
+        "blocked cell.",
+        "",
+        _common.table([*head.split(" | "), "median length"], rows, right=2),
+    ]
 
 
 def machine() -> str:
-    """One line on the hardware, the software and the code's commit."""
+    """One line on the hardware and the software."""
     ompl_version = getattr(ompl, "__version__", "2.0.1")
-    return f"{_common.machine([f'OMPL wheel {ompl_version}'])}; code at {_common.revision()}"
+    return _common.machine([f"OMPL wheel {ompl_version}"])
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -388,7 +279,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ou.RNG.setSeed(args.seed)
     rng = np.random.default_rng(args.seed)
     started = time.perf_counter()
-    load0 = os.getloadavg()[0]
+    load0 = _common.load()
 
     out: list[str] = []
     out.append("### Motion checks\n")
@@ -417,14 +308,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("\n".join(out[-(4 + 3 * len(args.planners)) :]), flush=True)
 
     minutes = (time.perf_counter() - started) / 60
-    command = "PYTHONPATH=. python benchmarks/bench_motion_validator.py " + shlex.join(
-        sys.argv[1:] if argv is None else argv
-    )
     header = [
-        f"Measured {datetime.date.today()} with `{command.strip()}` ({minutes:.1f} min).",
+        _common.measured("bench_motion_validator.py", argv, minutes, []),
         "",
-        f"Machine: {machine()}. 1-minute load average {load0:.1f} at the start and "
-        f"{os.getloadavg()[0]:.1f} at the end.",
+        f"Machine: {machine()}. {_common.load_line(load0, _common.load())}",
         "",
     ]
     report = "\n".join(header + out)
@@ -445,10 +332,8 @@ def write_report(report: str) -> None:
 
 INTRO = """# Motion validation
 
-`bench_motion_validator.py` compares the pixel motion validator (`PixelMotionValidator`: the
-whole segment in one compiled supercover walk) with OMPL's sampling `DiscreteMotionValidator`,
-both on the pixel state validity checker, on 512 x 512 Moving AI maps. See the script's
-docstring for what is measured and how. Target: ours at least 5x faster per motion, and exact.
+The report of `bench_motion_validator.py`; benchmarks/README.md (`## Motion validation`) says
+what it measures and how. Target: ours at least 5x faster per motion, and exact.
 """
 
 

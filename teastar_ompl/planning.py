@@ -83,7 +83,7 @@ def query_cell(grid_map: GridMap, xy: Point, name: str = "start") -> Cell:
         if grid_map.is_unknown(col, row):
             raise QueryError(
                 f"{name} ({x:g}, {y:g}) is in unknown space {where}; unknown='free' "
-                "(--unknown free) plans through unknown space"
+                "plans through unknown space"
             )
         if grid_map.inflation is not None and grid_map.inflation[row, col]:
             raise QueryError(

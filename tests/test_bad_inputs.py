@@ -303,7 +303,7 @@ CLI_CASES: dict[str, tuple[Case, str]] = {
     ),
     "start in unknown space": (
         lambda f: plan(TURTLEBOT, start="-9,-9", goal="-2,-0.5"),
-        "unknown space",
+        "; --unknown free plans through unknown space",
     ),
     "start within the robot radius": (
         lambda f: plan(

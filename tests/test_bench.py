@@ -194,7 +194,8 @@ def test_without_gridastar_the_summary_compares_against_the_first_grid_planner(
     files: tuple, tmp_path: Path
 ) -> None:
     """RRTConnect comes first, GridJPS is the set's first grid planner: the changes are
-    against GridJPS, and summary.md says so and names --baseline."""
+    against GridJPS, and summary.md says so and names the baseline setting (the command
+    names its flag)."""
     planners = load_planner_set(
         write_planners(
             tmp_path,
@@ -211,7 +212,10 @@ def test_without_gridastar_the_summary_compares_against_the_first_grid_planner(
     assert all(r["length_change_pct"] is not None for r in table)
     text = md.read_text()
     assert "GridAstar is not among the planners: the changes are against jps, the set's " in text
-    assert "--baseline" in text and "% length vs jps" in text
+    assert "(the baseline setting names another)" in text and "% length vs jps" in text
+    assert "--" not in text.split("% length vs jps")[0]
+    _, md, _ = write_summary(outcome.db, tmp_path / "cli", baseline_option="--baseline LABEL")
+    assert "(--baseline LABEL names another)" in md.read_text()
     _, md, table = write_summary(outcome.db, tmp_path / "named", baseline="GridAstar")
     assert all(r["length_change_pct"] is None for r in table)
     assert "The baseline GridAstar is not among the planners: no changes given" in md.read_text()

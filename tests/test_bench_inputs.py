@@ -134,7 +134,7 @@ def test_library_errors_name_settings_and_the_command_names_flags(tmp_path: Path
     """A bad run setting given to the library names the setting, never a flag; the
     ``teastar`` command says the same with the option's flag."""
     from teastar_ompl.bench.runner import resolve_settings
-    from teastar_ompl.cli import _as_options
+    from teastar_ompl.cli.flags import as_flags
     from teastar_ompl.errors import SettingError
 
     problem = load_problem(DATA / "arena2.map.scen", sample=2)
@@ -149,10 +149,45 @@ def test_library_errors_name_settings_and_the_command_names_flags(tmp_path: Path
             resolve_settings(tmp_path, problem, planners, **args)
         assert info.value.setting == setting and "--" not in str(info.value)
         assert str(info.value).startswith(setting + " ")
-        assert _as_options(info.value) == option + str(info.value)[len(setting) :]
+        assert as_flags(info.value) == option + str(info.value)[len(setting) :]
     with pytest.raises(SettingError) as info:
         load_problem(DATA / "arena2.map.scen", sample=0)
     assert info.value.setting == "sample" and "--" not in str(info.value)
-    assert _as_options(info.value).startswith("--sample must be at least 1")
+    assert as_flags(info.value).startswith("--sample must be at least 1")
     # an error without a setting, or one that does not start with it, is left as it is
-    assert _as_options(SettingError("runs must be at least 1")) == "runs must be at least 1"
+    assert as_flags(SettingError("runs must be at least 1")) == "runs must be at least 1"
+
+
+def test_bench_and_arena_errors_name_settings_and_the_command_names_flags(
+    tmp_path: Path, monkeypatch
+) -> None:
+    """``port``, ``out`` and ``scheduler`` as the library says them, and as the command does;
+    a query in unknown space names ``unknown='free'``, the command ``--unknown free``."""
+    import sys
+
+    from teastar_ompl.bench import backends, folder
+    from teastar_ompl.bench.arena import check_port
+    from teastar_ompl.cli.flags import as_flags, flag
+    from teastar_ompl.errors import QueryError, SettingError
+
+    errors = []
+    with pytest.raises(SettingError) as info:
+        check_port(0)
+    errors.append((info.value, "port", "--port must be between 1 and 65535, got 0"))
+    out = tmp_path / "out"
+    with folder.locked(out), pytest.raises(SettingError) as info, folder.locked(out):
+        pass
+    errors.append((info.value, "out", f"--out {out}: another teastar bench is writing"))
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if it were not installed
+    with pytest.raises(SettingError) as info:
+        next(backends._dask([], None, "tcp://127.0.0.1:1", None))
+    errors.append((info.value, "scheduler", "--scheduler needs Dask distributed: pip install"))
+    for error, setting, said in errors:
+        assert error.setting == setting and "--" not in str(error), str(error)
+        assert as_flags(error).startswith(said), as_flags(error)
+    where = "start (1, 2) is in unknown space (cell col 0, row 0)"
+    query = QueryError(f"{where}; unknown='free' plans through unknown space")
+    assert as_flags(query) == f"{where}; --unknown free plans through unknown space"
+    # only declared settings are read as options; their flags come from the declarations
+    assert as_flags(QueryError("name='free' stays")) == "name='free' stays"
+    assert flag("time_limit") == "--time" and flag("port") == "--port"

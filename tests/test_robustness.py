@@ -623,9 +623,9 @@ def test_an_image_is_checked_against_memory_before_it_decodes(tmp_path: Path, mo
     from test_bad_inputs import png_header
 
     from teastar_ompl.errors import MapError
-    from teastar_ompl.maps import GridMap, loaders
+    from teastar_ompl.maps import GridMap, map_files
 
-    monkeypatch.setattr(loaders, "_available_memory", lambda: 2_000_000_000)
+    monkeypatch.setattr(map_files, "_available_memory", lambda: 2_000_000_000)
     path = png_header(tmp_path, 30000, 30000)
     t0 = time.perf_counter()
     with pytest.raises(MapError) as info:

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from teastar_ompl.bench.database import DB_NAME
-from teastar_ompl.errors import TeastarError
+from teastar_ompl.errors import SettingError, TeastarError
 
 HOST = "127.0.0.1"
 DEFAULT_PORT = 8888
@@ -80,7 +80,7 @@ def check_port(port: int) -> None:
     """TeastarError unless ``port`` on 127.0.0.1 is free (uvicorn would log the clash and exit
     the process; say it in one line instead)."""
     if not 0 < port < 65536:
-        raise TeastarError(f"--port must be between 1 and 65535, got {port}")
+        raise SettingError(f"port must be between 1 and 65535, got {port}", setting="port")
     with socket.socket() as probe:
         try:
             probe.bind((HOST, port))

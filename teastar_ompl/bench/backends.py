@@ -33,7 +33,7 @@ from teastar_ompl.bench.experiment import (
 )
 from teastar_ompl.bench.progress import Progress
 from teastar_ompl.bench.worker import main as worker_main
-from teastar_ompl.errors import TeastarError
+from teastar_ompl.errors import SettingError, TeastarError
 from teastar_ompl.maps.grid_map import GridMap
 
 #: How long to wait for a Dask scheduler before saying it cannot be reached.
@@ -149,8 +149,9 @@ def _dask(
     try:
         from distributed import Client, as_completed
     except ImportError:
-        raise TeastarError(
-            "--scheduler needs Dask distributed: pip install 'teastar-ompl[distributed]'"
+        raise SettingError(
+            "scheduler needs Dask distributed: pip install 'teastar-ompl[distributed]'",
+            setting="scheduler",
         ) from None
     try:
         client = Client(address, timeout=DASK_CONNECT_TIMEOUT)

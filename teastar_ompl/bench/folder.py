@@ -35,7 +35,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from teastar_ompl.bench.ompl_log import log_damage
-from teastar_ompl.errors import TeastarError
+from teastar_ompl.errors import SettingError, TeastarError
 from teastar_ompl.files import is_temporary, output_path, write_text_atomically
 
 MANIFEST = "run.json"
@@ -240,9 +240,10 @@ def _lock_file(path: Path) -> int:
         except OSError as exc:
             os.close(fd)
             if exc.errno in (errno.EAGAIN, errno.EACCES):
-                raise TeastarError(
-                    f"{path.parent}: another teastar bench is writing into this folder; wait "
-                    "for it or choose another --out"
+                raise SettingError(
+                    f"out {path.parent}: another teastar bench is writing into this folder; "
+                    "wait for it or choose another",
+                    setting="out",
                 ) from None
             raise
         try:

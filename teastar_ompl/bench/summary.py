@@ -34,6 +34,9 @@ from teastar_ompl.errors import TeastarError
 from teastar_ompl.files import write_text_atomically
 
 DEFAULT_BASELINE = "GridAstar"
+#: How a summary's note says a baseline is named: the setting (the ``teastar`` command
+#: names its flag instead).
+BASELINE_OPTION = "the baseline setting"
 COLUMNS = (
     "case",
     "planner",
@@ -218,14 +221,18 @@ def _markdown(
 
 
 def choose_baseline(
-    planners: Sequence[str], grid: Sequence[str], baseline: str | None
+    planners: Sequence[str],
+    grid: Sequence[str],
+    baseline: str | None,
+    option: str = BASELINE_OPTION,
 ) -> tuple[str | None, str]:
     """The planner the changes are against, and the note saying so when it is not the one
     asked for: ``baseline`` if named, else GridAstar, else the first of ``grid`` (the grid
-    planners, in set order) among ``planners``; None when there is none."""
+    planners, in set order) among ``planners``; None when there is none. The note says that
+    ``option`` (how the caller names a baseline) names another."""
     if baseline is not None and baseline in planners:
         return baseline, ""
-    hint = "(teastar bench --baseline LABEL names another)"
+    hint = f"({option} names another)"
     if baseline is None and DEFAULT_BASELINE in planners:
         return DEFAULT_BASELINE, ""
     missing = baseline if baseline is not None else DEFAULT_BASELINE
@@ -246,15 +253,16 @@ def write_summary(
     length_scale: float = 1.0,
     length_unit: str = "",
     title: str = "Benchmark summary",
+    baseline_option: str = BASELINE_OPTION,
 ) -> tuple[Path, Path, list[dict[str, Any]]]:
     """Write ``out/summary.csv`` and ``out/summary.md`` from the database ``db``; returns both
     paths and the rows. The changes are against ``baseline``, or without one as
-    `choose_baseline` picks it."""
+    `choose_baseline` picks it (its note names ``baseline_option``)."""
     runs = read_runs(db)
     if not runs:
         raise TeastarError(f"{db}: the database holds no runs")
     planners = list(dict.fromkeys(run.planner for run in runs))
-    chosen, note = choose_baseline(planners, grid_planners(db), baseline)
+    chosen, note = choose_baseline(planners, grid_planners(db), baseline, baseline_option)
     rows = summarize(runs, chosen or "", length_scale)
     notes = [note, ""] if note else []
     text_csv = _csv(rows)
@@ -266,6 +274,7 @@ def write_summary(
 
 
 __all__ = [
+    "BASELINE_OPTION",
     "COLUMNS",
     "DEFAULT_BASELINE",
     "choose_baseline",

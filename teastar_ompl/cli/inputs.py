@@ -1,0 +1,73 @@
+"""What a command checks before any work: the kernel settings given for ``--planner``, input
+files (or bundled ones of that name) and output files."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from teastar_ompl.cli.flags import flag
+from teastar_ompl.errors import TeastarError
+from teastar_ompl.search.settings import ALL_SETTINGS, KERNEL_SETTINGS
+from teastar_ompl.values import given_options
+
+#: Picture formats ``--plot`` writes, by the file's extension (matplotlib's writers).
+PLOT_FORMATS = ("png", "jpg", "jpeg", "svg", "pdf", "webp", "tif", "tiff", "eps")
+
+
+def kernel_settings(args: argparse.Namespace) -> dict[str, Any]:
+    """The kernel settings given on the command line, checked for ``--planner``."""
+    given = given_options(args, ALL_SETTINGS)
+    declared = {s.name for s in KERNEL_SETTINGS[args.planner]}
+    stray = [name for name in given if name not in declared]
+    if stray:
+        raise TeastarError(f"{flag(stray[0])} does not apply to --planner {args.planner}")
+    return given
+
+
+def bundled_file(name: str, kind: str, what: str) -> Path:
+    """``name`` as a file, or the bundled one of that name (`teastar_ompl.bundled.resolve`);
+    TeastarError naming the bundled ones when it is neither."""
+    from teastar_ompl.bundled import bundled_names, resolve
+
+    path = resolve(name, kind)
+    if not path.exists():
+        names = ", ".join(bundled_names(kind))
+        raise TeastarError(f"{name}: no such file, nor a bundled {what} (bundled: {names})")
+    return path
+
+
+def output_file(path: Path | None, option: str) -> Path | None:
+    """An output file named on the command line, checked before any work: in a folder that
+    exists (a typo should not make folders), a regular file or a new path (not a folder, FIFO
+    or device; a symlink is written through, see `teastar_ompl.files.output_path`)."""
+    from teastar_ompl.files import output_path
+
+    if path is None:
+        return None
+    if not path.parent.is_dir():
+        raise TeastarError(f"{option} {path}: no such folder {path.parent}")
+    if path.is_dir():
+        raise TeastarError(f"{option} {path}: is a folder")
+    try:
+        output_path(path)
+    except TeastarError as exc:
+        raise TeastarError(f"{option} {exc}") from None
+    return path
+
+
+def plot_target(path: Path | None) -> Path | None:
+    """``--plot``'s file: `output_file`, with a picture format its extension names."""
+    if path is None:
+        return None
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in PLOT_FORMATS:
+        raise TeastarError(
+            f"--plot {path}: unknown picture format {path.suffix or '(none)'!r}; "
+            f"use one of {', '.join('.' + f for f in PLOT_FORMATS)}"
+        )
+    return output_file(path, "--plot")
+
+
+__all__ = ["PLOT_FORMATS", "bundled_file", "kernel_settings", "output_file", "plot_target"]

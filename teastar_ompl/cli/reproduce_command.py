@@ -1,0 +1,26 @@
+"""``teastar reproduce``: the paper's Table 2 on the reconstructed arena."""
+
+from __future__ import annotations
+
+import argparse
+
+from teastar_ompl.cli.exit_codes import EXIT_OK
+from teastar_ompl.cli.flags import flag
+from teastar_ompl.cli.inputs import bundled_file
+from teastar_ompl.values import printable
+
+
+def run_reproduce(args: argparse.Namespace) -> int:
+    """``teastar reproduce``; returns the exit code."""
+    from teastar_ompl.bench.reproduce import reproduce
+    from teastar_ompl.bench.run_settings import RUNS
+
+    runs = RUNS.parse(args.runs, flag("runs"))
+    problem = bundled_file(args.problem, "maps", "problem")
+    markdown, out = reproduce(problem, args.out, runs=runs)
+    print(markdown)
+    print(printable(f"wrote {out / 'table2.csv'}, {out / 'table2.md'} and {out / 'figures'}/"))
+    return EXIT_OK
+
+
+__all__ = ["run_reproduce"]
