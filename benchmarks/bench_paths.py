@@ -9,8 +9,10 @@ Search times are whole-file sums of the queries' own times in the compiled loop,
 touch all alike), with each configuration's ratio to JPS in the same round.
 
 OMPL's `PathSimplifier` on raw grid paths, for scale: GridAstar paths of ``--simplify``
-scenarios a file, simplified by ``reduceVertices`` and then by ``simplifyMax`` (its
-shortcutting and smoothing to the end), timed and measured in the same world frame.
+scenarios a file, simplified by ``reduceVertices`` and, apart, by ``simplify(path, 0.1)``
+(what `SimpleSetup.simplifySolution` runs, with a 0.1 s budget: ``simplifyMax`` took minutes a
+path on the maze), timed and measured in the same world frame. Each map's results are written
+as soon as it is done (``--json``, ``--readme``), the costliest maps last.
 
 ```
 PYTHONPATH=. python benchmarks/bench_paths.py [--maps arena2 ...] [--rounds 3] [--sample N]
@@ -40,7 +42,7 @@ from teastar_ompl.search import warm_up
 from teastar_ompl.search.batch import solve_many
 
 DATA = ROOT.parent / "shared" / "benchdata" / "movingai"
-MAPS = ("arena2", "maze512-1-0", "random512-10-0", "AcrosstheCape", "Berlin_0_1024")
+MAPS = ("arena2", "random512-10-0", "AcrosstheCape", "Berlin_0_1024", "maze512-1-0")
 FAMILY = {
     "arena2": "game (Dragon Age)",
     "maze512-1-0": "maze",
@@ -136,7 +138,10 @@ def simplifier(name: str, count: int) -> dict:
         ss.clear()
         set_query(ss, grid_map.cell_center(*s.start), grid_map.cell_center(*s.goal))
         ss.solve(10.0)
-        for kind, simplify in (("reduce", ps.reduceVertices), ("max", ps.simplifyMax)):
+        for kind, simplify in (
+            ("reduce", ps.reduceVertices),
+            ("max", lambda p: ps.simplify(p, 0.1)),
+        ):
             path = og.PathGeometric(ss.getSolutionPath())
             t0 = time.thread_time()
             simplify(path)
@@ -171,7 +176,7 @@ def table(study: dict, simplified: dict | None) -> str:
             "",
             f"OMPL's PathSimplifier on {simplified['scenarios']} GridAstar paths: "
             f"`reduceVertices` {simplified['reduce_mean']:.4f} of the optimum in "
-            f"{simplified['reduce_s_median'] * 1e3:.2f} ms a path (median), `simplifyMax` "
+            f"{simplified['reduce_s_median'] * 1e3:.2f} ms a path (median), `simplify(path, 0.1)` "
             f"{simplified['max_mean']:.4f} in {simplified['max_s_median'] * 1e3:.2f} ms.",
         ]
     return "\n".join(lines)
@@ -191,25 +196,25 @@ def main() -> None:
     t0, load0 = time.perf_counter(), os.getloadavg()[0]
     warm_up()
     blocks, numbers = [], []
+    command = "PYTHONPATH=. python benchmarks/bench_paths.py " + " ".join(sys.argv[1:])
     for name in args.maps:
         study = study_map(name, args.rounds, args.sample)
         simplified = simplifier(name, args.simplify) if args.simplify else None
         numbers.append({**study, "simplifier": simplified})
         blocks.append(table(study, simplified))
         print(blocks[-1] + "\n", flush=True)
-    minutes = (time.perf_counter() - t0) / 60
-    command = "PYTHONPATH=. python benchmarks/bench_paths.py " + " ".join(sys.argv[1:])
-    head = (
-        f"Measured {time.strftime('%Y-%m-%d')} with `{command.strip()}` ({minutes:.0f} min), "
-        f"kernels at {revision(['teastar_ompl/search'])}. Machine: {machine()}. 1-minute load "
-        f"average {load0:.1f} at the start and {os.getloadavg()[0]:.1f} at the end."
-    )
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(numbers, indent=1))
-    if args.readme:
-        intro = "## Path quality\n\nSee `bench_paths.py`'s docstring for what is measured.\n\n"
-        write_section(README, BEGIN, END, "\n\n".join([head, *blocks]), intro)
+        head = (
+            f"Measured {time.strftime('%Y-%m-%d')} with `{command.strip()}` "
+            f"({(time.perf_counter() - t0) / 60:.0f} min so far), kernels at "
+            f"{revision(['teastar_ompl/search'])}. Machine: {machine()}. 1-minute load average "
+            f"{load0:.1f} at the start and {os.getloadavg()[0]:.1f} after {name}."
+        )
+        if args.json:  # after every map: a long run keeps what it measured
+            args.json.parent.mkdir(parents=True, exist_ok=True)
+            args.json.write_text(json.dumps(numbers, indent=1))
+        if args.readme:
+            intro = "## Path quality\n\nSee `bench_paths.py`'s docstring for what is measured.\n\n"
+            write_section(README, BEGIN, END, "\n\n".join([head, *blocks]), intro)
 
 
 if __name__ == "__main__":
