@@ -53,6 +53,10 @@ EXPECTED: dict[str, tuple[list[str], list[str]]] = {
         ["03-time-ratio.png", "03-length-ratio.png"],
         ["arena2", "random512-10-0", "of A*'s total time"],
     ),
+    "04-path-quality.ipynb": (
+        ["04-time-length.png"],
+        ["arena2", "random512-10-0", "Bounded TEA* (JPS) took", "of JPS's time", "fell back"],
+    ),
 }
 
 
