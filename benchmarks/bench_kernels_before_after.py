@@ -1,0 +1,50 @@
+"""Kernel speed of two checkouts of the package, with the new settings off: whole Moving AI
+files through `solve_many` (A*, JPS, TEA*), the best of two passes a file, one process a
+checkout, run alternately by the caller.
+
+```
+git worktree add /tmp/old <commit>
+for r in 1 2 3 4 5; do
+    python benchmarks/bench_kernels_before_after.py /tmp/old > old$r.json
+    python benchmarks/bench_kernels_before_after.py . > new$r.json
+done
+```
+
+Each call prints one JSON object: ``"<map> <planner>"`` -> seconds (the queries' own times).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(sys.argv[1]).resolve()))  # the checkout to measure, first
+
+import numpy as np  # noqa: E402
+
+from teastar_ompl.maps import GridMap  # noqa: E402
+from teastar_ompl.maps.scenarios import read_scenarios  # noqa: E402
+from teastar_ompl.planning import search_grid  # noqa: E402
+from teastar_ompl.search import warm_up  # noqa: E402
+from teastar_ompl.search.batch import solve_many  # noqa: E402
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "benchdata" / "movingai"
+MAPS = ("arena2", "random512-10-0", "AcrosstheCape")
+
+
+def main() -> None:
+    warm_up()
+    out = {}
+    for name in MAPS:
+        grid = search_grid(GridMap.load(DATA / f"{name}.map"))
+        scenarios = read_scenarios(DATA / f"{name}.map.scen")
+        queries = np.array([[*s.start, *s.goal] for s in scenarios], dtype=np.int64)
+        for planner in ("astar", "jps", "teastar"):
+            passes = (solve_many(grid, queries, planner).times_s.sum() for _ in range(2))
+            out[f"{name} {planner}"] = float(min(passes))
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
