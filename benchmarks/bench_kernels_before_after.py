@@ -21,13 +21,13 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(sys.argv[1]).resolve()))  # the checkout to measure, first
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from teastar_ompl.maps import GridMap  # noqa: E402
-from teastar_ompl.maps.scenarios import read_scenarios  # noqa: E402
-from teastar_ompl.planning import search_grid  # noqa: E402
-from teastar_ompl.search import warm_up  # noqa: E402
-from teastar_ompl.search.batch import solve_many  # noqa: E402
+from teastar_ompl.maps import GridMap
+from teastar_ompl.maps.scenarios import read_scenarios
+from teastar_ompl.planning import search_grid
+from teastar_ompl.search import warm_up
+from teastar_ompl.search.batch import solve_many
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "benchdata" / "movingai"
 MAPS = ("arena2", "random512-10-0", "AcrosstheCape")
