@@ -127,3 +127,19 @@ def test_every_public_module_declares_its_exports(name: str) -> None:
     assert isinstance(exports, list | tuple) and len(set(exports)) == len(exports)
     missing = [n for n in exports if not hasattr(module, n)]
     assert not missing, f"{name}.__all__ names what it does not define: {missing}"
+
+
+def test_the_wheel_holds_every_package() -> None:
+    """pyproject lists the packages by hand: one missing would be left out of the wheel (an
+    editable install, as on a developer's machine, would not show it)."""
+    import sys
+
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+
+    pyproject = tomllib.loads((ROOT.parent / "pyproject.toml").read_text())
+    listed = set(pyproject["tool"]["setuptools"]["packages"])
+    packages = {_module_name(p) for p in ROOT.rglob("__init__.py")}
+    assert packages <= listed, sorted(packages - listed)
