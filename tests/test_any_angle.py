@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import DATA
+from conftest import DATA, SHARED
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from oracles import Obstacles, any_angle_length, dijkstra_lengths, grids, path_clear, random_grid
@@ -156,9 +156,12 @@ def test_bounded_teastar_falls_back_and_says_so() -> None:
     while search.step(50).name == "RUNNING":
         pass
     r = search.result()
-    assert search.fell_back and r.bound_outcome in ("searched", "replaced")
+    assert search.fell_back and r.bound_outcome == "replaced"
     assert r.length <= 1.0389 * optimum + EPS
-    assert r.expansions > plain.expansions
+    # the search from S stopped early (its path could not pass the certificate): the
+    # fallback's expansions and a few of S's, not all of both
+    fallback = astar(SearchGrid(occ), (2, 15), (38, 15), weight=1.0389)
+    assert fallback.expansions < r.expansions < fallback.expansions + plain.expansions // 2
 
 
 def test_bound_settings_are_checked() -> None:
@@ -203,3 +206,37 @@ def test_jps_and_astar_shorten_to_the_same_lengths_where_paths_agree() -> None:
     j = solve_many(grid, queries, "jps", shorten=True)
     np.testing.assert_allclose(a.raw_lengths, j.raw_lengths, rtol=1e-9)
     assert (a.lengths <= a.raw_lengths + EPS).all() and (j.lengths <= j.raw_lengths + EPS).all()
+
+
+# -- the shared Moving AI files (slow) ----------------------------------------------------------
+MOVINGAI = SHARED / "movingai"
+SHARED_MAPS = ("arena2", "maze512-1-0", "random512-10-0", "AcrosstheCape", "Berlin_0_1024")
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not MOVINGAI.is_dir(), reason="shared Moving AI benchmark data not present")
+@pytest.mark.parametrize("name", SHARED_MAPS)
+def test_bound_and_validity_on_every_shared_scenario(name: str) -> None:
+    grid_map = GridMap.load(MOVINGAI / f"{name}.map")
+    grid = search_grid(grid_map)
+    scenarios = read_scenarios(MOVINGAI / f"{name}.map.scen")
+    queries = np.array([[*s.start, *s.goal] for s in scenarios], dtype=np.int64)
+    optimal = np.array([s.optimal_length for s in scenarios])
+    limit = 1.0389 * optimal * (1 + 1e-7)
+    for settings_ in ({}, {"shorten": True}):  # every scenario, JPS from S
+        r = solve_many(grid, queries, "teastar", search="jps", bound=0.0389, **settings_)
+        assert r.found.all() and (r.lengths <= limit).all(), settings_
+    every = max(1, len(scenarios) // 100)  # A* from S, and the paths, on a sample
+    r = solve_many(grid, queries[::every], "teastar", bound=0.0389)
+    assert (r.lengths <= limit[::every]).all()
+    obstacles = Obstacles(grid_map.occupied)
+    for q, best in zip(queries[::every], optimal[::every], strict=True):
+        start, goal = tuple(q[:2]), tuple(q[2:])
+        for planner, settings_ in (
+            ("jps", {"shorten": True}),
+            ("teastar", {"search": "jps", "bound": 0.0389, "shorten": True}),
+            ("theta", {}),
+        ):
+            one = run_search(grid, planner, start, goal, **settings_)
+            assert obstacles.path_clear(one.path), (planner, q)
+            assert one.length <= best * (1.0389 if planner == "teastar" else 1) * (1 + 1e-7)

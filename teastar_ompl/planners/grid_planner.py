@@ -70,6 +70,7 @@ _GOAL_ATTEMPTS = 100
 # costs about a microsecond, and the paper's and most Moving AI paths have fewer points.
 _POOLED_STATES = 128
 
+
 @dataclass(frozen=True)
 class Prepared:
     """What a solve needs that depends only on the SpaceInformation and the settings."""

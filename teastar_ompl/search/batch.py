@@ -38,7 +38,7 @@ from teastar_ompl.search.astar_search import (
     fill_heuristic,
 )
 from teastar_ompl.search.bitrows import packed
-from teastar_ompl.search.jps_search import FOUND, jps_begin, jps_path_into, jps_run
+from teastar_ompl.search.jps_search import BOUNDED, FOUND, jps_begin, jps_path_into, jps_run
 from teastar_ompl.search.line_of_sight import trace_centres
 from teastar_ompl.search.octile import grid_distance
 from teastar_ompl.search.search_grid import CTL_EXPANSIONS, CTL_STAMP, SearchGrid
@@ -167,6 +167,12 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
             straight = math.sqrt((origin % stride - 1 - c0) ** 2 + (origin // stride - 1 - r0) ** 2)
         outcome = 0
         n = 0
+        status = FOUND
+        # bounded TEA*: the search from S stops once its path cannot pass the certificate
+        # below (see TeastarSearch; the margins cover the keys' tie-break)
+        limit = (1.0 + bound) * grid_distance(c1 - c0, r1 - r0, eight, 1.0)
+        bounded = teastar and bound >= 0.0 and mode == 2
+        stop = (limit - straight) * (1.0 + 1e-9) if bounded else NO_STOP
         if mode == 1:
             found, length, expanded = True, straight, 0
             if shorten:
@@ -175,7 +181,7 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
                 n = 2
         else:
             status, length, expanded = _search(
-                kind, grid, ws, origin, goal, weight, hfull, NO_STOP, none
+                kind, grid, ws, origin, goal, weight, hfull, stop, none
             )
             found = status == FOUND
             length += straight
@@ -183,18 +189,19 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
                 at = 1 if origin != start else 0
                 path[0] = start
                 n = at + _path_into(kind, ws, stride, origin, goal, path, at)
-        if teastar and bound >= 0.0 and found:
+        if teastar and bound >= 0.0 and (found or status == BOUNDED):
             outcome = 1
-            if mode == 2 and length > (1.0 + bound) * grid_distance(c1 - c0, r1 - r0, eight, 1.0):
-                # the fallback from the start, weighted by 1 + bound and stopped once its
-                # least key (at most (1 + bound) C*) reaches the incumbent (see TeastarSearch;
-                # the margin covers the keys' tie-break)
+            if mode == 2 and not (found and length <= limit):
+                # the fallback from the start, weighted by 1 + bound; with TEA*'s path as
+                # incumbent it stops once its least key (at most (1 + bound) C*) reaches it
+                incumbent = length * (1.0 + 1e-9) if found else NO_STOP
                 status, found_length, more = _search(
-                    kind, grid, ws, start, goal, 1.0 + bound, hfull, length * (1.0 + 1e-9), none
+                    kind, grid, ws, start, goal, 1.0 + bound, hfull, incumbent, none
                 )
                 expanded += more
                 outcome = 2
                 if status == FOUND and found_length < length:
+                    found = True
                     length = found_length
                     outcome = 3
                     if shorten:

@@ -92,15 +92,18 @@ class TeastarSearch:
     **The bound.** TEA*'s path (length U) is kept as it is when U <= (1 + EPS) LB, where LB
     is the heuristic between start and goal (octile, or Manhattan when 4-connected), a length
     no grid path undercuts; a straight path, and a proximity query (plain optimal A*), always
-    pass. Otherwise TEA* falls back to its search (A* or JPS) from the start, weighted by
-    w = 1 + EPS, with the TEA* path as incumbent. Weighted A* with a consistent heuristic and
-    no re-expansion returns a path of at most w C* (C*: the grid's shortest), and while it
-    runs its least open key is at most w C*. So it stops as soon as that key reaches U (then
-    U <= w C*: the TEA* path is kept) or at the goal (the shorter of the two paths is kept,
-    and the search's is at most w C*). Either way the path returned is at most (1 + EPS) C*,
-    by construction, on every query. The bound needs weight 1 for TEA*'s own searches (the
-    fallback's weight is its own). Shortening afterwards never lengthens a path, so it keeps
-    the bound. `bound_outcome` says what happened.
+    pass. The search from S stops early once its least key reaches (1 + EPS) LB - |start S|:
+    with weight 1 no path from S it has not found is shorter than that key, so U would fail
+    the test. Where U fails, or the search from S stopped, TEA* falls back to its search
+    (A* or JPS) from the start, weighted by w = 1 + EPS, with the TEA* path (if any) as
+    incumbent. Weighted A* with a consistent heuristic and no re-expansion returns a path of
+    at most w C* (C*: the grid's shortest), and while it runs its least open key is at most
+    w C*. So it stops as soon as that key reaches U (then U <= w C*: the TEA* path is kept)
+    or at the goal (the shorter of the two paths is kept, and the search's is at most w C*).
+    Either way the path returned is at most (1 + EPS) C*, by construction, on every query.
+    The bound needs weight 1 for TEA*'s own searches (the fallback's weight is its own).
+    Shortening afterwards never lengthens a path, so it keeps the bound. `bound_outcome`
+    says what happened.
 
     Raises:
         QueryError: a start or goal outside the grid or blocked.
@@ -148,8 +151,8 @@ class TeastarSearch:
         self.straight_length = 0.0  # from the source to S, in cells
         self.mode = "astar"
         #: With a bound: "certified" (by the start-goal heuristic), "searched" (the fallback
-        #: search certified the TEA* path), "replaced" (it found a shorter path, returned);
-        #: None without a bound.
+        #: search certified the TEA* path), "replaced" (the fallback's path is returned: it
+        #: is shorter, or TEA*'s search stopped early); None without a bound.
         self.bound_outcome: str | None = None
         #: With ``shorten``: the length before shortening, and the time shortening took.
         self.raw_length: float | None = None
@@ -185,6 +188,10 @@ class TeastarSearch:
         t3 = time.perf_counter()
         self.phase_times["collision"] = t3 - t2
         self._astar = self._search_from(self.switch)
+        if self.bound is not None:
+            # d(S, goal) >= the least key once it reaches this: TEA*'s path cannot pass
+            # the certificate, so its search stops there (the margin: the keys' tie-break)
+            self._astar.stop_key = (self._limit() - self.straight_length) * (1.0 + 1e-9)
         self.phase_times["astar"] = time.perf_counter() - t3
 
     def _search_from(self, cell: tuple[int, int], weight: float = 1.0) -> AstarSearch | JpsSearch:
@@ -228,11 +235,13 @@ class TeastarSearch:
         t0, shortened = time.perf_counter(), self.shorten_time_s
         if self._fallback is None:
             before = self._astar.expansions
-            found = self._astar.step(max_expansions) == SearchStatus.FOUND
+            status = self._astar.step(max_expansions)
             max_expansions -= self._astar.expansions - before
-            if found:
+            if status == SearchStatus.FOUND:
                 turns, length = self._astar.found_path()
                 self._found(self._joined(turns), self.straight_length + length)
+            elif status == SearchStatus.BOUNDED:
+                self._fall_back(None)
         if self._fallback is not None and self._turns is None and max_expansions > 0:
             status = self._fallback.step(max_expansions)  # the rest of the budget
             if status != SearchStatus.RUNNING:
@@ -244,29 +253,40 @@ class TeastarSearch:
     def _found(self, turns: np.ndarray, length: float) -> None:
         """TEA*'s path is there: certify it (or start the fallback), then shorten it."""
         if self.bound is not None and self.mode != "astar":
-            eight = self._settings["connectivity"] == 8
-            dx, dy = abs(self.goal[0] - self.start[0]), abs(self.goal[1] - self.start[1])
-            lower = dx + dy if not eight else max(dx, dy) + (math.sqrt(2) - 1) * min(dx, dy)
-            if length > (1.0 + self.bound) * lower:
-                self._incumbent = (turns, length)
-                self._expanded = self.expansions
-                self._fallback = self._search_from(self.start, 1.0 + self.bound)
-                # its keys are (1 - 1e-10) g + w h <= w C*: the margin keeps that exact
-                self._fallback.stop_key = length * (1.0 + 1e-9)
+            if length > self._limit():
+                self._fall_back((turns, length))
                 return
             self.bound_outcome = "certified"
         elif self.bound is not None:
             self.bound_outcome = "certified"  # a proximity query's search is optimal
         self._finish(turns, length)
 
+    def _limit(self) -> float:
+        """(1 + EPS) times the start-goal heuristic: the longest path the bound certifies."""
+        dx, dy = abs(self.goal[0] - self.start[0]), abs(self.goal[1] - self.start[1])
+        if self._settings["connectivity"] == 4:
+            return (1.0 + self.bound) * (dx + dy)
+        return (1.0 + self.bound) * (max(dx, dy) + (math.sqrt(2) - 1) * min(dx, dy))
+
+    def _fall_back(self, incumbent: tuple[np.ndarray, float] | None) -> None:
+        """Start the fallback from the start, with TEA*'s path as incumbent if it has one."""
+        self._incumbent = incumbent
+        self._expanded = self.expansions
+        self._fallback = self._search_from(self.start, 1.0 + self.bound)
+        if incumbent is not None:
+            # its keys are (1 - 1e-10) g + w h <= w C*: the margin keeps that exact
+            self._fallback.stop_key = incumbent[1] * (1.0 + 1e-9)
+
     def _fallen_back(self, status: SearchStatus) -> None:
-        turns, length = self._incumbent
         self.bound_outcome = "searched"
+        turns, length = self._incumbent if self._incumbent is not None else (None, math.inf)
         if status == SearchStatus.FOUND:
             found, found_length = self._fallback.found_path()
             if found_length < length:
                 turns, length = found, found_length
                 self.bound_outcome = "replaced"
+        if turns is None:  # no path from the start either: NO_PATH
+            return
         self._finish(turns, length)
 
     def _finish(self, turns: np.ndarray, length: float) -> None:
