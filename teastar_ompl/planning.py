@@ -22,13 +22,13 @@ from teastar_ompl.errors import QueryError, SettingError
 from teastar_ompl.maps.grid_map import GridMap
 from teastar_ompl.search import (
     KERNELS,
+    AstarSearch,
+    JpsSearch,
     SearchGrid,
     SearchResult,
     TeastarResult,
-    astar,
-    jps,
-    teastar,
-    theta,
+    TeastarSearch,
+    ThetaSearch,
     warm_up,
 )
 from teastar_ompl.search.line_of_sight import point_segment_clear
@@ -129,12 +129,20 @@ def segment_checker(grid_map: GridMap, grid: SearchGrid) -> Callable[[Point, Poi
     return clear
 
 
-_SEARCHES = {"astar": astar, "jps": jps, "teastar": teastar, "theta": theta}
+_SEARCHES = {
+    "astar": AstarSearch,
+    "jps": JpsSearch,
+    "teastar": TeastarSearch,
+    "theta": ThetaSearch,
+}
 
 
 def run_search(grid: SearchGrid, planner: str, start: Cell, goal: Cell, **settings: Any) -> Any:
-    """Run kernel ``planner`` ("astar", "jps", "teastar", "theta") between two cells."""
-    return _SEARCHES[planner](grid, start, goal, **kernel_settings(planner, settings))
+    """Run kernel ``planner`` ("astar", "jps", "teastar", "theta") between two cells; its
+    result (`SearchResult`, or `TeastarResult`)."""
+    search = _SEARCHES[planner].checked(grid, start, goal, kernel_settings(planner, settings))
+    search.step()
+    return search.result()
 
 
 def path_points(

@@ -176,9 +176,10 @@ def test_weighted_jps_stays_within_its_bound() -> None:
 
 def test_switch_search_chooses_the_search_from_s() -> None:
     grid = SearchGrid(GridMap.load(DATA / "arena2.map").occupied)
-    a = switch_search(grid, (11, 107), (273, 207), search="astar", weight=1.0)
+    settings = {"connectivity": 8, "weight": 1.0, "precompute_heuristic": False}
+    a = switch_search(grid, (11, 107), (273, 207), "astar", settings)
     assert isinstance(a, AstarSearch)
-    j = switch_search(grid, (11, 107), (273, 207), search="jps", connectivity=8)
+    j = switch_search(grid, (11, 107), (273, 207), "jps", settings)
     assert isinstance(j, JpsSearch)
     j.step()
     assert j.result().length == pytest.approx(jps(grid, (11, 107), (273, 207)).length)

@@ -235,10 +235,12 @@ def test_unexpected_exception_is_logged_and_returned_as_crash(
 ) -> None:
     planner = planner_class(arena.getSpaceInformation())
 
-    def broken(*args: object, **settings: object) -> None:
-        raise RuntimeError("kernel on fire")
+    class Broken:
+        @classmethod
+        def checked(cls, *args: object) -> None:
+            raise RuntimeError("kernel on fire")
 
-    monkeypatch.setattr(planner, "SEARCH", broken)  # the search class the planner builds
+    monkeypatch.setattr(planner, "SEARCH", Broken)  # the search class the planner builds
     set_query(arena, FREE_A, FREE_B)
     log = tmp_path / "ompl.log"
     handler = ou.OutputHandlerFile(str(log))  # OMPL keeps a raw pointer: keep it alive

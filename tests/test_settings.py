@@ -17,8 +17,15 @@ from teastar_ompl.errors import SettingError, TeastarError
 from teastar_ompl.maps import GridMap
 from teastar_ompl.maps.options import MAP_OPTIONS
 from teastar_ompl.planners import GridAstar, TEAstar, make_setup
-from teastar_ompl.search import SearchGrid, astar
-from teastar_ompl.search.settings import ALL_SETTINGS, KERNEL_SETTINGS, WEIGHT
+from teastar_ompl.search import (
+    AstarSearch,
+    JpsSearch,
+    SearchGrid,
+    TeastarSearch,
+    ThetaSearch,
+    astar,
+)
+from teastar_ompl.search.settings import ALL_SETTINGS, KERNEL_SETTINGS, WEIGHT, kernel_settings
 from teastar_ompl.values import Setting, parse_settings
 
 
@@ -152,3 +159,29 @@ def test_every_kernel_setting_reaches_every_entry_point(tmp_path: Path) -> None:
         options = options_of("plan")
         assert all(s.option in options for s in declared)
     assert set(OTHER_VALUE) == {s.name for kind in KERNEL_SETTINGS.values() for s in kind}
+
+
+@pytest.mark.parametrize(
+    ("kernel", "settings"),
+    [
+        ("astar", {"connectivity": 4, "weight": 1.5, "shorten": True}),
+        ("astar", {"precompute_heuristic": True}),
+        ("jps", {"weight": 1.2, "shorten": True}),
+        ("theta", {"shorten": True}),
+        ("teastar", {"search": "jps", "bound": 0.0389, "shorten": True}),
+        ("teastar", {"proximity": 0.0, "weight": 1.3, "connectivity": 4}),
+    ],
+)
+def test_a_search_from_checked_settings_is_the_constructors(kernel: str, settings: dict) -> None:
+    grid = SearchGrid(GridMap.load(ROOT / "maps" / "paper-arena.png").occupied)
+    cls = {"astar": AstarSearch, "jps": JpsSearch, "theta": ThetaSearch}.get(kernel, TeastarSearch)
+    for start, goal in (((5, 5), (90, 90)), ((90, 10), (10, 90))):
+        made = cls(grid, start, goal, **settings)
+        made.step()
+        one = made.result()
+        again = cls.checked(grid, start, goal, kernel_settings(kernel, settings))
+        again.step()
+        two = again.result()
+        assert (one.length, one.expansions) == (two.length, two.expansions)
+        assert (one.path == two.path).all()
+        assert one.raw_length == two.raw_length

@@ -57,7 +57,7 @@ from teastar_ompl.planners.state_buffer import StateBuffer
 from teastar_ompl.planning import Point, join_cell, path_points, search_grid
 from teastar_ompl.search import SearchGrid, SearchStatus, warm_up
 from teastar_ompl.search.polyline import frame_points_writer
-from teastar_ompl.search.settings import KERNEL_SETTINGS
+from teastar_ompl.search.settings import KERNEL_SETTINGS, kernel_settings
 from teastar_ompl.values import Setting, parse_settings
 
 Status = ob.PlannerStatus
@@ -233,7 +233,9 @@ class GridPlanner(ob.Planner):
             if grid_map is None:
                 grid_map = discretise(si, self.resolution or default_resolution(si))
             build_time = 0.0 if exact else time.perf_counter() - t0
-            plane, settings = Plane.of(si.getStateSpace()), self.kernel_settings()
+            # checked together once here (each value was when set): searches start unchecked
+            settings = kernel_settings(self.KERNEL, self.kernel_settings())
+            plane = Plane.of(si.getStateSpace())
             self._prepared = Prepared(
                 grid_map=grid_map,
                 grid=search_grid(grid_map),
@@ -351,7 +353,9 @@ class GridPlanner(ob.Planner):
             and pending.search.resumable()
         ):
             return pending.search
-        return self.SEARCH(prep.grid, query.start_cell, query.goal_cell, **prep.kernel_settings)
+        return self.SEARCH.checked(
+            prep.grid, query.start_cell, query.goal_cell, prep.kernel_settings
+        )
 
     def _run(
         self, search: Any, ptc: ob.PlannerTerminationCondition, run: dict[str, Any]

@@ -11,6 +11,7 @@ slices.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -253,6 +254,16 @@ class AstarSearch(KernelSearch):
                 "shorten": shorten,
             },
         )
+        self._start_search(grid, start, goal, settings, t0)
+
+    def _start_search(
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        settings: Mapping,
+        t0: float,
+    ) -> None:
         self._claim(grid, start, goal, settings["shorten"])
         self.eight = settings["connectivity"] == 8
         self.weight = settings["weight"]

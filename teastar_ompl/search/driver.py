@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 import threading
 import time
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -31,6 +33,29 @@ _NO_PATH = "the search found no path"
 
 class KernelSearch:
     """A resumable search from one cell to another on a `SearchGrid`'s workspace."""
+
+    @classmethod
+    def checked(
+        cls, grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int], settings: Mapping
+    ) -> Any:
+        """The search, from ``settings`` that `settings.kernel_settings` has checked for this
+        kernel: the constructor without the check (callers that check once, at their own
+        boundary, such as the planners when a setting is set, start their searches here)."""
+        search = cls.__new__(cls)
+        search._start_search(grid, start, goal, settings, time.perf_counter())
+        return search
+
+    def _start_search(
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        settings: Mapping,
+        t0: float,
+    ) -> None:
+        """Claim the workspace and seed the kernel, with checked ``settings``; ``t0``: when
+        the search's clock started."""
+        raise NotImplementedError
 
     def _claim(
         self,
@@ -183,6 +208,16 @@ class EightConnectedSearch(KernelSearch):
         settings = kernel_settings(
             self.KERNEL, {"connectivity": connectivity, "weight": weight, "shorten": shorten}
         )
+        self._start_search(grid, start, goal, settings, t0)
+
+    def _start_search(
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        settings: Mapping,
+        t0: float,
+    ) -> None:
         self.weight = settings["weight"]
         self.stop_key = math.inf  # bounded TEA* sets its own (A* and JPS take one)
         self._claim(grid, start, goal, settings["shorten"])

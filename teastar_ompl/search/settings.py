@@ -8,7 +8,6 @@ can build its options from it cheaply.
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Mapping
 from typing import Any
 
@@ -105,22 +104,6 @@ def kernel_settings(kernel: str, given: Mapping[str, Any]) -> dict[str, Any]:
     Raises:
         SettingError: one line, for an unknown kernel, an unknown setting or a bad value.
     """
-    try:  # types in the key: True == 1 and 1 == 1.0, but only some of them are accepted
-        key = (kernel, tuple(given.items()), tuple(map(type, given.values())))
-        return dict(_checked(key))
-    except TypeError:  # an unhashable value: check it the long way (it fails there)
-        return _check(kernel, given)
-
-
-@functools.lru_cache(maxsize=256)
-def _checked(key: tuple[str, tuple[tuple[str, Any], ...], tuple[type, ...]]) -> tuple[Any, ...]:
-    # Every search checks its settings, and the same few combinations come again and again,
-    # so the key is built from C-level iterators (a generator doubled the check's cost).
-    kernel, items, _ = key
-    return tuple(_check(kernel, dict(items)).items())
-
-
-def _check(kernel: str, given: Mapping[str, Any]) -> dict[str, Any]:
     declared = KERNEL_SETTINGS.get(kernel)
     if declared is None:
         raise SettingError(f"unknown planner {kernel!r}; choose from {', '.join(KERNELS)}")

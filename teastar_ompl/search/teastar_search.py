@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -54,17 +55,17 @@ def switch_search(
     grid: SearchGrid,
     switch: tuple[int, int],
     goal: tuple[int, int],
-    *,
-    search: str = "astar",
-    precompute_heuristic: bool = False,
-    **settings: Any,
+    search: str,
+    settings: Mapping[str, Any],
 ) -> AstarSearch | JpsSearch:
     """The search TEA* runs from its switching point: ``search="astar"`` (the paper's) or
-    ``"jps"``; ``settings`` (connectivity, weight) as those searches take them (TEA*'s
-    settings are checked together, `settings.kernel_settings`)."""
+    ``"jps"``; ``settings``: connectivity, weight and precompute_heuristic as TEA*'s checked
+    settings hold them (`settings.kernel_settings`; JPS reads the weight only). Its path is
+    not shortened: TEA* shortens the whole path."""
+    checked = {**settings, "shorten": False}
     if search == "jps":
-        return JpsSearch(grid, switch, goal, **settings)
-    return AstarSearch(grid, switch, goal, precompute_heuristic=precompute_heuristic, **settings)
+        return JpsSearch.checked(grid, switch, goal, checked)
+    return AstarSearch.checked(grid, switch, goal, checked)
 
 
 #: TEA*'s phases, as `TeastarSearch.phase_times` names them: ``astar`` is every search (from
@@ -138,6 +139,29 @@ class TeastarSearch:
                 "shorten": shorten,
             },
         )
+        self._start_search(grid, start, goal, checked, t0)
+
+    @classmethod
+    def checked(
+        cls, grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int], settings: Mapping
+    ) -> TeastarSearch:
+        """The search, from settings `settings.kernel_settings` has checked for ``"teastar"``,
+        as `KernelSearch.checked`."""
+        search = cls.__new__(cls)
+        search._start_search(grid, start, goal, settings, time.perf_counter())
+        return search
+
+    def _start_search(
+        self,
+        grid: SearchGrid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        settings: Mapping,
+        t0: float,
+    ) -> None:
+        """The phases up to the search from S, with checked ``settings``; ``t0``: when the
+        search's clock started."""
+        checked = dict(settings)
         proximity = checked.pop("proximity")
         self.search_kind = checked.pop("search")
         self.bound: float | None = checked.pop("bound")
@@ -196,7 +220,7 @@ class TeastarSearch:
 
     def _search_from(self, cell: tuple[int, int], weight: float = 1.0) -> AstarSearch | JpsSearch:
         settings = {**self._settings, "weight": weight} if weight != 1.0 else self._settings
-        return switch_search(self.grid, cell, self.goal, search=self.search_kind, **settings)
+        return switch_search(self.grid, cell, self.goal, self.search_kind, settings)
 
     @property
     def _running(self) -> AstarSearch | JpsSearch | None:
