@@ -204,6 +204,8 @@ class TeastarSearch:
             self.mode, self.switch = "straight", goal
             self.straight_length = math.dist(start, goal)
             self._found(np.array([start, goal], dtype=np.int64), self.straight_length)
+            # making the path is the projection's work (shortening has its own phase)
+            self.phase_times["projection"] = time.perf_counter() - t1 - self.shorten_time_s
             return
 
         s = int(cells[switch_index(grid.blocked, grid.stride, *start, cells, n)])
