@@ -143,3 +143,13 @@ def test_the_wheel_holds_every_package() -> None:
     listed = set(pyproject["tool"]["setuptools"]["packages"])
     packages = {_module_name(p) for p in ROOT.rglob("__init__.py")}
     assert packages <= listed, sorted(packages - listed)
+
+
+@pytest.mark.parametrize(
+    "path",
+    [*MODULES.values(), *sorted((ROOT.parent / "benchmarks").glob("*.py"))],
+    ids=lambda p: p.name,
+)
+def test_no_module_is_over_500_lines(path: Path) -> None:
+    # a module that grows past this holds more than one job: split it by job
+    assert len(path.read_text().splitlines()) <= 500

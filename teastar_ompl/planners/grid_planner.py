@@ -79,12 +79,11 @@ class Prepared:
     grid: SearchGrid
     plane: Plane
     exact: bool  # the map behind a make_setup space, checked by our pixel validators
-    kernel_settings: dict[str, Any]
+    kernel_settings: dict[str, Any]  # checked together once: searches start from them as they are
     extras: dict[str, Any]  # the run extras that are the same for every solve
     checker: Any  # the validity checker the grid was read from: another one makes it stale
     # the exact start and goal cut straight to the next waypoint in sight: on an SE2 space (no
-    # turn on the spot for a move shorter than a cell) and for shortened paths (the shortest
-    # way on)
+    # turn on the spot for a move shorter than a cell) and for shortened paths
     straight_joins: bool
 
 
@@ -127,7 +126,8 @@ class GridPlanner(ob.Planner):
 
     NAME: ClassVar[str] = "GridPlanner"
     KERNEL: ClassVar[str] = "astar"
-    #: The kernel's resumable search class, called as ``SEARCH(grid, start, goal, **settings)``.
+    #: The kernel's resumable search class, started as ``SEARCH.checked(grid, start, goal,
+    #: settings)`` from the prepared, checked settings.
     SEARCH: ClassVar[type] = object
     SETTINGS: ClassVar[tuple[Setting, ...]] = (*KERNEL_SETTINGS["astar"], *PLANNER_SETTINGS)
 
@@ -233,7 +233,6 @@ class GridPlanner(ob.Planner):
             if grid_map is None:
                 grid_map = discretise(si, self.resolution or default_resolution(si))
             build_time = 0.0 if exact else time.perf_counter() - t0
-            # checked together once here (each value was when set): searches start unchecked
             settings = kernel_settings(self.KERNEL, self.kernel_settings())
             plane = Plane.of(si.getStateSpace())
             self._prepared = Prepared(
