@@ -194,6 +194,7 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="also write the numbers here")
     args = parser.parse_args()
     t0, load0 = time.perf_counter(), os.getloadavg()[0]
+    kernels = revision(["teastar_ompl/search"])  # what this process loads and measures
     warm_up()
     blocks, numbers = [], []
     command = "PYTHONPATH=. python benchmarks/bench_paths.py " + " ".join(sys.argv[1:])
@@ -206,7 +207,7 @@ def main() -> None:
         head = (
             f"Measured {time.strftime('%Y-%m-%d')} with `{command.strip()}` "
             f"({(time.perf_counter() - t0) / 60:.0f} min so far), kernels at "
-            f"{revision(['teastar_ompl/search'])}. Machine: {machine()}. 1-minute load average "
+            f"{kernels}. Machine: {machine()}. 1-minute load average "
             f"{load0:.1f} at the start and {os.getloadavg()[0]:.1f} after {name}."
         )
         if args.json:  # after every map: a long run keeps what it measured

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from teastar_ompl.search._kernel_cache import njit
-from teastar_ompl.search.driver import KernelSearch
+from teastar_ompl.search.driver import Cell, KernelSearch
 from teastar_ompl.search.heaps import pop, sift_up
 from teastar_ompl.search.octile import DCOL, DROW, SQRT2, TIE, U, grid_distance
 from teastar_ompl.search.result import SearchResult, SearchStatus
@@ -257,12 +257,7 @@ class AstarSearch(KernelSearch):
         self._start_search(grid, start, goal, settings, t0)
 
     def _start_search(
-        self,
-        grid: SearchGrid,
-        start: tuple[int, int],
-        goal: tuple[int, int],
-        settings: Mapping,
-        t0: float,
+        self, grid: SearchGrid, start: Cell, goal: Cell, settings: Mapping, t0: float
     ) -> None:
         self._claim(grid, start, goal, settings["shorten"])
         self.eight = settings["connectivity"] == 8

@@ -31,13 +31,16 @@ _UNFINISHED = "the search has not finished; call step() until it does"
 _NO_PATH = "the search found no path"
 
 
-class KernelSearch:
-    """A resumable search from one cell to another on a `SearchGrid`'s workspace."""
+#: A cell as (col, row).
+Cell = tuple[int, int]
+
+
+class StartsFromSettings:
+    """A search that can start from settings checked beforehand (`checked`); a subclass
+    starts in `_start_search`, which its constructor calls after checking its keywords."""
 
     @classmethod
-    def checked(
-        cls, grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int], settings: Mapping
-    ) -> Any:
+    def checked(cls, grid: SearchGrid, start: Cell, goal: Cell, settings: Mapping) -> Any:
         """The search, from ``settings`` that `settings.kernel_settings` has checked for this
         kernel: the constructor without the check (callers that check once, at their own
         boundary, such as the planners when a setting is set, start their searches here)."""
@@ -46,16 +49,14 @@ class KernelSearch:
         return search
 
     def _start_search(
-        self,
-        grid: SearchGrid,
-        start: tuple[int, int],
-        goal: tuple[int, int],
-        settings: Mapping,
-        t0: float,
+        self, grid: SearchGrid, start: Cell, goal: Cell, settings: Mapping, t0: float
     ) -> None:
-        """Claim the workspace and seed the kernel, with checked ``settings``; ``t0``: when
-        the search's clock started."""
+        """Start the search with checked ``settings``; ``t0``: when its clock started."""
         raise NotImplementedError
+
+
+class KernelSearch(StartsFromSettings):
+    """A resumable search from one cell to another on a `SearchGrid`'s workspace."""
 
     def _claim(
         self,
@@ -211,12 +212,7 @@ class EightConnectedSearch(KernelSearch):
         self._start_search(grid, start, goal, settings, t0)
 
     def _start_search(
-        self,
-        grid: SearchGrid,
-        start: tuple[int, int],
-        goal: tuple[int, int],
-        settings: Mapping,
-        t0: float,
+        self, grid: SearchGrid, start: Cell, goal: Cell, settings: Mapping, t0: float
     ) -> None:
         self.weight = settings["weight"]
         self.stop_key = math.inf  # bounded TEA* sets its own (A* and JPS take one)
@@ -229,4 +225,4 @@ class EightConnectedSearch(KernelSearch):
         raise NotImplementedError
 
 
-__all__ = ["EightConnectedSearch", "KernelSearch"]
+__all__ = ["Cell", "EightConnectedSearch", "KernelSearch", "StartsFromSettings"]

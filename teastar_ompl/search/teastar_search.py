@@ -18,6 +18,7 @@ import numpy as np
 
 from teastar_ompl.search._kernel_cache import njit
 from teastar_ompl.search.astar_search import AstarSearch
+from teastar_ompl.search.driver import Cell, StartsFromSettings
 from teastar_ompl.search.jps_search import JpsSearch
 from teastar_ompl.search.line_of_sight import trace_centres
 from teastar_ompl.search.result import SearchStatus, TeastarResult
@@ -73,7 +74,7 @@ def switch_search(
 PHASES = ("proximity", "projection", "collision", "astar", "shorten")
 
 
-class TeastarSearch:
+class TeastarSearch(StartsFromSettings):
     """A resumable TEA* search from ``start`` to ``goal`` (cells as (col, row)).
 
     Args:
@@ -141,23 +142,8 @@ class TeastarSearch:
         )
         self._start_search(grid, start, goal, checked, t0)
 
-    @classmethod
-    def checked(
-        cls, grid: SearchGrid, start: tuple[int, int], goal: tuple[int, int], settings: Mapping
-    ) -> TeastarSearch:
-        """The search, from settings `settings.kernel_settings` has checked for ``"teastar"``,
-        as `KernelSearch.checked`."""
-        search = cls.__new__(cls)
-        search._start_search(grid, start, goal, settings, time.perf_counter())
-        return search
-
     def _start_search(
-        self,
-        grid: SearchGrid,
-        start: tuple[int, int],
-        goal: tuple[int, int],
-        settings: Mapping,
-        t0: float,
+        self, grid: SearchGrid, start: Cell, goal: Cell, settings: Mapping, t0: float
     ) -> None:
         """The phases up to the search from S, with checked ``settings``; ``t0``: when the
         search's clock started."""
