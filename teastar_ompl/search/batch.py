@@ -168,11 +168,15 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
         outcome = 0
         n = 0
         status = FOUND
-        # bounded TEA*: the search from S stops once its path cannot pass the certificate
-        # below (see TeastarSearch; the margins cover the keys' tie-break)
-        limit = (1.0 + bound) * grid_distance(c1 - c0, r1 - r0, eight, 1.0)
+        # bounded TEA* (see TeastarSearch): its path is certified ahead when S is near the
+        # start; else the search from S stops once its path cannot pass the certificate below
+        # (the margins cover the keys' tie-break)
+        lower = grid_distance(c1 - c0, r1 - r0, eight, 1.0)
+        limit = (1.0 + bound) * lower
+        steps = abs(origin % stride - 1 - c0) + abs(origin // stride - 1 - r0)
         bounded = teastar and bound >= 0.0 and mode == 2
-        stop = (limit - straight) * (1.0 + 1e-9) if bounded else NO_STOP
+        ahead = bounded and straight + steps <= bound * lower
+        stop = (limit - straight) * (1.0 + 1e-9) if bounded and not ahead else NO_STOP
         if mode == 1:
             found, length, expanded = True, straight, 0
             if shorten:
@@ -191,7 +195,7 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
                 n = at + _path_into(kind, ws, stride, origin, goal, path, at)
         if teastar and bound >= 0.0 and (found or status == BOUNDED):
             outcome = 1
-            if mode == 2 and not (found and length <= limit):
+            if mode == 2 and not ahead and not (found and length <= limit):
                 # the fallback from the start, weighted by 1 + bound; with TEA*'s path as
                 # incumbent it stops once its least key (at most (1 + bound) C*) reaches it
                 incumbent = length * (1.0 + 1e-9) if found else NO_STOP

@@ -94,18 +94,22 @@ class TeastarSearch(StartsFromSettings):
     **The bound.** TEA*'s path (length U) is kept as it is when U <= (1 + EPS) LB, where LB
     is the heuristic between start and goal (octile, or Manhattan when 4-connected), a length
     no grid path undercuts; a straight path, and a proximity query (plain optimal A*), always
-    pass. The search from S stops early once its least key reaches (1 + EPS) LB - |start S|:
-    with weight 1 no path from S it has not found is shorter than that key, so U would fail
-    the test. Where U fails, or the search from S stopped, TEA* falls back to its search
-    (A* or JPS) from the start, weighted by w = 1 + EPS, with the TEA* path (if any) as
-    incumbent. Weighted A* with a consistent heuristic and no re-expansion returns a path of
-    at most w C* (C*: the grid's shortest), and while it runs its least open key is at most
-    w C*. So it stops as soon as that key reaches U (then U <= w C*: the TEA* path is kept)
-    or at the goal (the shorter of the two paths is kept, and the search's is at most w C*).
-    Either way the path returned is at most (1 + EPS) C*, by construction, on every query.
-    The bound needs weight 1 for TEA*'s own searches (the fallback's weight is its own).
-    Shortening afterwards never lengthens a path, so it keeps the bound. `bound_outcome`
-    says what happened.
+    pass. It is also kept, whatever the search from S finds, when S is near the start:
+    d(S, goal) <= d(S, start) + C* (C*: the grid's shortest), and d(S, start) is at most the
+    Manhattan distance m between them (the cells the segment touches are free and hold a
+    staircase from one to the other), so U <= |start S| + m + C*, within (1 + EPS) C* when
+    |start S| + m <= EPS LB. Otherwise the search from S stops early once its least key
+    reaches (1 + EPS) LB - |start S|: with weight 1 no path from S it has not found is
+    shorter than that key, so U would fail the test. Where U fails, or the search from S
+    stopped, TEA* falls back to its search (A* or JPS) from the start, weighted by
+    w = 1 + EPS, with the TEA* path (if any) as incumbent. Weighted A* with a consistent
+    heuristic and no re-expansion returns a path of at most w C*, and while it runs its least
+    open key is at most w C*. So it stops as soon as that key reaches U (then U <= w C*: the
+    TEA* path is kept) or at the goal (the shorter of the two paths is kept, and the search's
+    is at most w C*). Either way the path returned is at most (1 + EPS) C*, by construction,
+    on every query. The bound needs weight 1 for TEA*'s own searches (the fallback's weight
+    is its own). Shortening afterwards never lengthens a path, so it keeps the bound.
+    `bound_outcome` says what happened.
 
     Raises:
         QueryError: a start or goal outside the grid or blocked.
@@ -164,6 +168,7 @@ class TeastarSearch(StartsFromSettings):
         #: search certified the TEA* path), "replaced" (the fallback's path is returned: it
         #: is shorter, or TEA*'s search stopped early); None without a bound.
         self.bound_outcome: str | None = None
+        self._ahead = False  # TEA*'s path certified before its search from S (see the bound)
         #: With ``shorten``: the length before shortening, and the time shortening took.
         self.raw_length: float | None = None
         self.shorten_time_s = 0.0
@@ -201,9 +206,11 @@ class TeastarSearch(StartsFromSettings):
         self.phase_times["collision"] = t3 - t2
         self._astar = self._search_from(self.switch)
         if self.bound is not None:
-            # d(S, goal) >= the least key once it reaches this: TEA*'s path cannot pass
-            # the certificate, so its search stops there (the margin: the keys' tie-break)
-            self._astar.stop_key = (self._limit() - self.straight_length) * (1.0 + 1e-9)
+            self._ahead = self._certified_ahead()
+            if not self._ahead:
+                # d(S, goal) >= the least key once it reaches this: TEA*'s path cannot pass
+                # the certificate, so its search stops there (the margin: the keys' tie-break)
+                self._astar.stop_key = (self._limit() - self.straight_length) * (1.0 + 1e-9)
         self.phase_times["astar"] = time.perf_counter() - t3
 
     def _search_from(self, cell: tuple[int, int], weight: float = 1.0) -> AstarSearch | JpsSearch:
@@ -265,7 +272,7 @@ class TeastarSearch(StartsFromSettings):
     def _found(self, turns: np.ndarray, length: float) -> None:
         """TEA*'s path is there: certify it (or start the fallback), then shorten it."""
         if self.bound is not None and self.mode != "astar":
-            if length > self._limit():
+            if not self._ahead and length > self._limit():
                 self._fall_back((turns, length))
                 return
             self.bound_outcome = "certified"
@@ -273,12 +280,22 @@ class TeastarSearch(StartsFromSettings):
             self.bound_outcome = "certified"  # a proximity query's search is optimal
         self._finish(turns, length)
 
-    def _limit(self) -> float:
-        """(1 + EPS) times the start-goal heuristic: the longest path the bound certifies."""
+    def _lower(self) -> float:
+        """The start-goal heuristic: no grid path is shorter."""
         dx, dy = abs(self.goal[0] - self.start[0]), abs(self.goal[1] - self.start[1])
         if self._settings["connectivity"] == 4:
-            return (1.0 + self.bound) * (dx + dy)
-        return (1.0 + self.bound) * (max(dx, dy) + (math.sqrt(2) - 1) * min(dx, dy))
+            return float(dx + dy)
+        return max(dx, dy) + (math.sqrt(2) - 1) * min(dx, dy)
+
+    def _limit(self) -> float:
+        """(1 + EPS) times the start-goal heuristic: the longest path the bound certifies."""
+        return (1.0 + self.bound) * self._lower()
+
+    def _certified_ahead(self) -> bool:
+        """Whether TEA*'s path passes whatever its search from S finds: |start S| plus the
+        Manhattan distance from start to S is at most EPS times the start-goal heuristic."""
+        steps = abs(self.switch[0] - self.start[0]) + abs(self.switch[1] - self.start[1])
+        return self.straight_length + steps <= self.bound * self._lower()
 
     def _fall_back(self, incumbent: tuple[np.ndarray, float] | None) -> None:
         """Start the fallback from the start, with TEA*'s path as incumbent if it has one."""
