@@ -7,10 +7,12 @@ by construction: each new segment is checked before a point is dropped, and the 
 were clear before. Its waypoints stay cell centres, and it is never longer than the path it was
 given (the triangle inequality, at every point dropped).
 
-One pass walks the path once: from the last point kept, a point is dropped while the point
-after it is in sight. A pass can leave a point that a later pass drops (its new neighbours were
-not neighbours before), so passes repeat until one drops nothing; at the end no kept interior
-point has neighbours that see each other.
+A first pass jumps from each point kept to a far point in its sight (doubling, then halving
+the stride along the path), which drops most points of a path full of one-cell jogs with a
+few line walks. Then each pass walks the path once: from the last point kept, a point is
+dropped while the point after it is in sight. A pass can leave a point that a later pass drops
+(its new neighbours were not neighbours before), so passes repeat until one drops nothing; at
+the end no kept interior point has neighbours that see each other.
 """
 
 from __future__ import annotations
@@ -58,12 +60,48 @@ def drop_collinear(path, n, stride):
 
 
 @njit(cache=True, nogil=True, _nrt=False)
+def far_sight_pass(blocked, stride, path, n, none):
+    """From each point kept, the next kept is a far point of ``path[:n]`` in its sight, found
+    by doubling the stride along the path, then halving it between the last point in sight
+    and the first out of it (in place; returns the new count). A run of k jogs costs about
+    log k line walks instead of k, each as long as the run."""
+    m = 1
+    a = 0
+    while a < n - 1:
+        anchor = path[a]
+        lo = a + 1  # in sight: the path's own segment
+        hi = n  # the first point found out of sight (n: none yet)
+        step = 1
+        while lo < n - 1:
+            j = min(lo + step, n - 1)
+            if not _in_sight(blocked, stride, anchor, path[j], none):
+                hi = j
+                break
+            lo = j
+            step *= 2
+        while hi - lo > 1 and hi < n:
+            mid = (lo + hi) // 2
+            if _in_sight(blocked, stride, anchor, path[mid], none):
+                lo = mid
+            else:
+                hi = mid
+        path[m] = path[lo]  # m <= lo: the points still to read are not overwritten
+        m += 1
+        a = lo
+    return m
+
+
+@njit(cache=True, nogil=True, _nrt=False)
 def shorten_flat(blocked, stride, path, n, none):
     """Shorten ``path[:n]`` (flat cell indices, start first) in place; returns the new count.
     ``none`` is an empty int64 array."""
     n = drop_collinear(path, n, stride)
     if n <= 2:
         return n
+    kept = far_sight_pass(blocked, stride, path, n, none)  # most points go here, cheaply
+    if kept == n:  # it dropped nothing: a pass below would walk the same segments in vain
+        return n
+    n = kept
     while True:
         m = 1  # path[:m] is kept; path[m - 1] is the point the next segment starts from
         for i in range(1, n - 1):
@@ -102,4 +140,4 @@ def shorten(blocked: np.ndarray, stride: int, turns: np.ndarray) -> tuple[np.nda
     return np.stack([cols - 1, rows - 1], axis=1), float(flat_length(flat, m, stride))
 
 
-__all__ = ["drop_collinear", "flat_length", "shorten", "shorten_flat"]
+__all__ = ["drop_collinear", "far_sight_pass", "flat_length", "shorten", "shorten_flat"]
