@@ -145,11 +145,8 @@ def test_the_wheel_holds_every_package() -> None:
     assert packages <= listed, sorted(packages - listed)
 
 
-@pytest.mark.parametrize(
-    "path",
-    [*MODULES.values(), *sorted((ROOT.parent / "benchmarks").glob("*.py"))],
-    ids=lambda p: p.name,
-)
-def test_no_module_is_over_500_lines(path: Path) -> None:
+def test_no_module_is_over_500_lines() -> None:
     # a module that grows past this holds more than one job: split it by job
-    assert len(path.read_text().splitlines()) <= 500
+    paths = [*MODULES.values(), *sorted((ROOT.parent / "benchmarks").glob("*.py"))]
+    long = {p.name: n for p in paths if (n := len(p.read_text().splitlines())) > 500}
+    assert len(paths) > 50 and not long
