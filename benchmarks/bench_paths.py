@@ -17,7 +17,10 @@ as soon as it is done (``--json``, ``--readme``), the costliest maps last.
 ```
 PYTHONPATH=. python benchmarks/bench_paths.py [--maps arena2 ...] [--rounds 3] [--sample N]
     [--simplify 50] [--readme] [--json results/paths.json]
+PYTHONPATH=. python benchmarks/bench_paths.py --summary results/paths.json
 ```
+
+``--summary`` prints the top README's table (one row a family) from a run's numbers.
 """
 
 from __future__ import annotations
@@ -182,6 +185,33 @@ def table(study: dict, simplified: dict | None) -> str:
     return "\n".join(lines)
 
 
+def summary(numbers: list[dict]) -> str:
+    """The top README's table, one row a family, from a run's numbers (``--json``)."""
+    lines = [
+        "| family (file, scenarios) | TEA* (JPS): time / JPS, beyond +3.89 %, worst "
+        "| bounded TEA* (JPS): time / JPS, worst, fell back | bounded TEA* (A*): time / "
+        "weighted A* | mean length: JPS + shorten, TEA* (JPS) + shorten, Theta* "
+        "| JPS + shorten: shortening / JPS search | Theta*: time / A* |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for study in numbers:
+        rows = study["rows"]
+        tea, bounded = rows["TEA* (JPS)"], rows["bounded TEA* (JPS)"]
+        time_s = {label: row["time_s"] for label, row in rows.items()}
+        lines.append(
+            f"| {FAMILY[study['map']]} ({study['map']}, {study['scenarios']}) "
+            f"| {tea['time_vs_jps']:.2f}x, {tea['beyond']:.1%}, {tea['worst']:.3f} "
+            f"| {bounded['time_vs_jps']:.2f}x, {bounded['worst']:.4f}, "
+            f"{bounded['fell_back']:.0%} "
+            f"| {time_s['bounded TEA* (A*)'] / time_s['weighted A* (w = 1.0389)']:.2f}x "
+            f"| {rows['JPS + shorten']['mean']:.4f}, {rows['TEA* (JPS) + shorten']['mean']:.4f}, "
+            f"{rows['Theta*']['mean']:.4f} "
+            f"| {rows['JPS + shorten']['shorten_s'] / time_s['JPS']:.0%} "
+            f"| {time_s['Theta*'] / time_s['A*']:.1f}x |"
+        )
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--maps", nargs="+", default=list(MAPS), choices=MAPS)
@@ -192,7 +222,13 @@ def main() -> None:
     parser.add_argument("--simplify", type=int, default=50, help="PathSimplifier paths a file")
     parser.add_argument("--readme", action="store_true", help="write the tables to the README")
     parser.add_argument("--json", type=Path, help="also write the numbers here")
+    parser.add_argument(
+        "--summary", type=Path, help="print the top README's table from a run's --json, and stop"
+    )
     args = parser.parse_args()
+    if args.summary:
+        print(summary(json.loads(args.summary.read_text())))
+        return
     t0, load0 = time.perf_counter(), os.getloadavg()[0]
     kernels = revision(["teastar_ompl/search"])  # what this process loads and measures
     warm_up()
