@@ -11,7 +11,8 @@ touch all alike), with each configuration's ratio to JPS in the same round.
 OMPL's `PathSimplifier` on raw grid paths, for scale: GridAstar paths of ``--simplify``
 scenarios a file, simplified by ``reduceVertices`` and, apart, by ``simplify(path, 0.1)``
 (what `SimpleSetup.simplifySolution` runs, with a 0.1 s budget: ``simplifyMax`` took minutes a
-path on the maze), timed and measured in the same world frame. Each map's results are written
+path on the maze, and ``simplify`` does not keep to its budget there either, so the maze has
+none), timed and measured in the same world frame. Each map's results are written
 as soon as it is done (``--json``, ``--readme``), the costliest maps last.
 
 ```
@@ -54,6 +55,9 @@ FAMILY = {
     "Berlin_0_1024": "city",
 }
 BOUND = 0.0389
+#: No PathSimplifier here: `simplify(path, 0.1)` does not keep to its budget on the maze's
+#: paths of hundreds of turns (20 of them had not finished in 25 minutes).
+MAZE = "maze512-1-0"
 #: (label, planner, settings), each run without and with ``shorten``.
 CONFIGS = (
     ("A*", "astar", {}),
@@ -236,7 +240,7 @@ def main() -> None:
     command = "PYTHONPATH=. python benchmarks/bench_paths.py " + " ".join(sys.argv[1:])
     for name in args.maps:
         study = study_map(name, args.rounds, args.sample)
-        simplified = simplifier(name, args.simplify) if args.simplify else None
+        simplified = simplifier(name, args.simplify) if args.simplify and name != MAZE else None
         numbers.append({**study, "simplifier": simplified})
         blocks.append(table(study, simplified))
         print(blocks[-1] + "\n", flush=True)
