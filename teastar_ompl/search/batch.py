@@ -155,6 +155,7 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
         goal = (r1 + 1) * stride + c1 + 1
         origin = start
         straight = 0.0
+        steps = 0  # from the source to S: Manhattan
         mode = 0
         if teastar and math.sqrt((c1 - c0) ** 2 + (r1 - r0) ** 2) >= proximity:
             n, clear = trace_centres(blocked, stride, c0, r0, c1, r1, cells)
@@ -164,7 +165,10 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
             else:
                 mode = 2
                 origin = cells[switch_index(blocked, stride, c0, r0, cells, n)]
-            straight = math.sqrt((origin % stride - 1 - c0) ** 2 + (origin // stride - 1 - r0) ** 2)
+            dc = origin % stride - 1 - c0
+            dr = origin // stride - 1 - r0
+            straight = math.sqrt(dc * dc + dr * dr)
+            steps = abs(dc) + abs(dr)
         outcome = 0
         n = 0
         status = FOUND
@@ -173,7 +177,6 @@ def solve_kernel(fixed, ws, queries, cells, path, out):
         # (the margins cover the keys' tie-break)
         lower = grid_distance(c1 - c0, r1 - r0, eight, 1.0)
         limit = (1.0 + bound) * lower
-        steps = abs(origin % stride - 1 - c0) + abs(origin // stride - 1 - r0)
         bounded = teastar and bound >= 0.0 and mode == 2
         ahead = bounded and straight + steps <= bound * lower
         stop = (limit - straight) * (1.0 + 1e-9) if bounded and not ahead else NO_STOP
